@@ -1,0 +1,12 @@
+#include "apps/panelmark/commands/commands.h"
+
+namespace pm::cli {
+
+std::vector<Command> allCommands() {
+  return {
+      makeRigCommand(),
+      makeDemoCommand(),
+  };
+}
+
+}  // namespace pm::cli

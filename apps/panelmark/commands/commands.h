@@ -1,0 +1,14 @@
+#pragma once
+// One factory per subcommand; each lives in its own file next to this one.
+
+#include "apps/panelmark/cli.h"
+
+namespace pm::cli {
+
+Command makeRigCommand();
+Command makeDemoCommand();
+
+// All top-level subcommands, in the order --help lists them.
+std::vector<Command> allCommands();
+
+}  // namespace pm::cli

@@ -1,0 +1,77 @@
+// panelmark demo: a headless walk through the geometry core on the embedded default station.
+// Later issues grow this into the simulator + estimator + marking demo.
+
+#include <filesystem>
+#include <iostream>
+#include <random>
+
+#include "apps/panelmark/commands/commands.h"
+#include "engine/geometry/epipolar.h"
+#include "engine/geometry/error_measures.h"
+#include "engine/geometry/rig_file.h"
+#include "engine/geometry/rigid_motion.h"
+#include "engine/geometry/triangulation.h"
+#include "engine/station/default_rigs.h"
+
+namespace pm::cli {
+namespace {
+
+int runDemo(const Args& a) {
+  namespace fs = std::filesystem;
+  const fs::path out = a.has("out") ? fs::path(a.get("out"))
+                                    : fs::temp_directory_path() / "panelmark-demo";
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return fail("demo folder '" + out.string() + "': " + ec.message());
+  const std::string rig_path = (out / "sspme.yml").string();
+  if (auto s = writeRigFile(defaultSspmeRig(), rig_path); !s) return fail(s.message());
+  auto rig = readRigFile(rig_path);
+  if (!rig) return fail(rig.message());
+  std::cout << "station rig: " << rig_path << " (baseline " << rig->baseline() * 100 << " cm)\n";
+
+  // Ten window-frame corners of a door 3.1 m away, seen with 0.3 px of noise.
+  auto seed = a.integer("seed");
+  if (!seed) return usageError("panelmark demo", seed.message());
+  std::mt19937 rng(static_cast<unsigned>(*seed));
+  std::normal_distribution<double> noise(0.0, 0.3);
+  Points3 truth(3, 10);
+  for (int i = 0; i < 10; ++i)
+    truth.col(i) = Vec3(-0.45 + 0.1 * i, (i % 2 ? -0.25 : 0.2) + 0.02 * i, 3.1 + 0.01 * (i % 3));
+  const RigidTransform motion{Eigen::AngleAxisd(0.02, Vec3::UnitY()).toRotationMatrix(),
+                              Vec3(0.011, 0.0, 0.001)};
+  const Mat3 F = rig->fundamental();
+  Points3 before(3, 10), after(3, 10);
+  for (int frame = 0; frame < 2; ++frame) {
+    const Points3 X = frame == 0 ? truth : motion.applyAll(truth);
+    for (int i = 0; i < 10; ++i) {
+      Vec2 xl = rig->left.projectIdeal(rig->right_to_left.apply(X.col(i))) + Vec2(noise(rng), noise(rng));
+      Vec2 xr = rig->right.projectIdeal(X.col(i)) + Vec2(noise(rng), noise(rng));
+      sampsonCorrect(F, xl, xr, 2);
+      auto P = triangulateLinear(*rig, xl, xr);
+      if (!P) return fail(P.message());
+      (frame == 0 ? before : after).col(i) = *P;
+    }
+  }
+  const auto e3d = axisErrors<3>(before, truth);
+  auto est = estimateRigidArun(before, after);
+  if (!est) return fail(est.message());
+  std::cout << "triangulated 10 MFs: RMSE X/Y/Z = " << e3d.rmse.x() * 1e3 << " / "
+            << e3d.rmse.y() * 1e3 << " / " << e3d.rmse.z() * 1e3 << " mm\n"
+            << "motion by Arun: MFs moved by the estimate lie "
+            << axisErrors<3>(est->applyAll(truth), motion.applyAll(truth)).rmse_norm * 1e3
+            << " mm RMS from their true positions, rotation error "
+            << rotationAngle(est->R * motion.R.transpose()) * 180 / M_PI << " deg\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+Command makeDemoCommand() {
+  return Command{.name = "demo",
+                 .summary = "Run the demonstration on the embedded default station.",
+                 .options = {{"out", "DIR", "folder for the demo's files [default: a temp folder]"},
+                             {"seed", "N", "random seed", false, false, "1"}},
+                 .run = runDemo};
+}
+
+}  // namespace pm::cli

@@ -1,0 +1,8 @@
+# Google Benchmark executables; not part of ctest. Run: build/bin/bench_<name>
+function(panelmark_bench target)
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE pm_engine benchmark::benchmark)
+  panelmark_target_defaults(${target})
+endfunction()
+
+panelmark_bench(bench_geometry bench_geometry.cpp)

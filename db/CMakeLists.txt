@@ -1,0 +1,1 @@
+# The station store (SQLite, no Qt). See issue "Station store".

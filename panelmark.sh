@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Panelmark set-up, build, demo and tests on Debian 12.
+#   ./panelmark.sh demo   install what is missing, build, run the demo
+#   ./panelmark.sh test   install what is missing, build, run every test through ctest
+#   ./panelmark.sh build  install what is missing and build only
+# Environment: BUILD_DIR (default build), PANELMARK_SANITIZE=1 for an ASan+UBSan build,
+# JOBS (default: number of cores).
+set -euo pipefail
+cd "$(dirname "$0")"
+
+# Debian 12 packages only; nothing is downloaded from anywhere else.
+PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config
+  libopencv-dev libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev
+  libgtest-dev googletest libbenchmark-dev
+  opencv-doc
+  xvfb xauth libgl1-mesa-dri
+)
+
+log() { printf '[panelmark] %s\n' "$*" >&2; }
+
+install_missing() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+      missing+=("$p")
+    fi
+  done
+  if ((${#missing[@]} == 0)); then
+    return 0
+  fi
+  log "installing missing Debian packages: ${missing[*]}"
+  local sudo=()
+  if [[ $(id -u) -ne 0 ]]; then
+    command -v sudo >/dev/null || { log "need root (or sudo) to install: ${missing[*]}"; exit 1; }
+    sudo=(sudo)
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo[@]}" apt-get update -qq
+  "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+BUILD_DIR=${BUILD_DIR:-build}
+JOBS=${JOBS:-$(nproc)}
+
+configure_and_build() {
+  local args=(-G Ninja -DCMAKE_BUILD_TYPE=Release)
+  [[ ${PANELMARK_SANITIZE:-0} == 1 ]] && args+=(-DPANELMARK_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo)
+  if [[ ! -f $BUILD_DIR/CMakeCache.txt ]]; then
+    log "configuring $BUILD_DIR"
+    cmake -S . -B "$BUILD_DIR" "${args[@]}" >&2
+  fi
+  log "building ($JOBS jobs)"
+  cmake --build "$BUILD_DIR" -j "$JOBS" >&2
+}
+
+cmd=${1:-}
+shift || true
+case "$cmd" in
+  build)
+    install_missing
+    configure_and_build
+    ;;
+  demo)
+    install_missing
+    configure_and_build
+    exec "$BUILD_DIR/bin/panelmark" demo "$@"
+    ;;
+  test)
+    install_missing
+    configure_and_build
+    log "running tests"
+    cd "$BUILD_DIR"
+    ctest --output-on-failure -j "$JOBS" "$@"
+    ;;
+  *)
+    echo "usage: $0 demo|test|build" >&2
+    exit 2
+    ;;
+esac

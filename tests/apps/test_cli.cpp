@@ -1,0 +1,98 @@
+// The panelmark binary as a user runs it: exit codes, help, errors on stderr.
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "engine/geometry/rig_file.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+Run panelmark(const std::string& args) {
+  const fs::path dir = fs::temp_directory_path() / ("pm_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string out = (dir / "out").string(), err = (dir / "err").string();
+  const std::string bin = std::string(std::getenv("PANELMARK_BIN")) + "/panelmark";
+  const int status = std::system((bin + " " + args + " >" + out + " 2>" + err).c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  Run r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  fs::remove_all(dir);
+  return r;
+}
+
+TEST(Cli, VersionAndHelp) {
+  auto v = panelmark("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out.rfind("panelmark ", 0), 0u) << v.out;
+  auto h = panelmark("--help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("rig"), std::string::npos);
+  EXPECT_NE(h.out.find("demo"), std::string::npos);
+  auto sub = panelmark("rig check --help");
+  EXPECT_EQ(sub.code, 0);
+  EXPECT_NE(sub.out.find("--json"), std::string::npos);
+}
+
+TEST(Cli, UsageErrorsExitTwoOnStderr) {
+  auto none = panelmark("");
+  EXPECT_EQ(none.code, 2);
+  auto unknown = panelmark("frobnicate");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("unknown command 'frobnicate'"), std::string::npos) << unknown.err;
+  auto opt = panelmark("rig check --bogus x.yml");
+  EXPECT_EQ(opt.code, 2);
+  EXPECT_NE(opt.err.find("--bogus"), std::string::npos);
+  auto missing = panelmark("rig default");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("--out"), std::string::npos);
+  EXPECT_TRUE(missing.out.empty());
+}
+
+TEST(Cli, RuntimeFailureExitsOneNamingTheInput) {
+  auto r = panelmark("rig check /nonexistent/rig.yml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent/rig.yml"), std::string::npos) << r.err;
+}
+
+TEST(Cli, RigDefaultThenCheckWritesJson) {
+  const fs::path dir = fs::temp_directory_path() / ("pm_cli_rig_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string rig = (dir / "sls.yml").string(), json = (dir / "sls.json").string();
+  ASSERT_EQ(panelmark("rig default --which sls --out " + rig).code, 0);
+  auto loaded = pm::readRigFile(rig);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  EXPECT_EQ(loaded->left.width, 1392);
+  auto c = panelmark("rig check " + rig + " --json " + json);
+  EXPECT_EQ(c.code, 0) << c.err;
+  std::ifstream in(json);
+  const std::string text(std::istreambuf_iterator<char>(in), {});
+  EXPECT_NE(text.find("\"baseline_m\": 0.3"), std::string::npos) << text;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, DemoRunsHeadlessAndReportsAccuracy) {
+  const fs::path dir = fs::temp_directory_path() / ("pm_cli_demo_" + std::to_string(::getpid()));
+  auto r = panelmark("demo --out " + dir.string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "sspme.yml"));
+  EXPECT_NE(r.out.find("motion by Arun"), std::string::npos) << r.out;
+  fs::remove_all(dir);
+}
+
+}  // namespace
