@@ -1,18 +1,17 @@
 # The engine: estimator, calibration, marking and simulator. OpenCV + Eigen, no Qt.
-panelmark_library(pm_engine
-  SOURCES
-    geometry/camera.cpp
-    geometry/stereo_rig.cpp
-    geometry/rig_file.cpp
-    geometry/epipolar.cpp
-    geometry/triangulation.cpp
-    geometry/rigid_motion.cpp
-    geometry/normalization.cpp
-    station/default_rigs.cpp
-  PUBLIC_LIBS
-    Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads
-)
+# Each subsystem folder adds its sources to pm_engine with target_sources() in its own
+# CMakeLists.txt, so subsystems can grow independently.
+add_library(pm_engine STATIC)
+target_include_directories(pm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(pm_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(pm_engine PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads)
 target_compile_definitions(pm_engine PUBLIC PANELMARK_VERSION="${PROJECT_VERSION}")
+panelmark_target_defaults(pm_engine)
 # OpenCV and Eigen headers dominate compile time on two cores.
 target_precompile_headers(pm_engine PRIVATE <Eigen/Core> <Eigen/Geometry> <opencv2/core.hpp>)
+
+foreach(subsystem core geometry station dataset sim calib tracking marking)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${subsystem}/CMakeLists.txt)
+    add_subdirectory(${subsystem})
+  endif()
+endforeach()

@@ -1,0 +1,3 @@
+target_sources(pm_engine PRIVATE
+  default_rigs.cpp
+)
