@@ -1,0 +1,3 @@
+target_sources(pm_engine PRIVATE
+  calibration_sessions.cpp
+)

@@ -1,0 +1,46 @@
+#pragma once
+// What a panel type's set-up produces (thesis 4.2.1, 4.2.3, 4.2.4, 5.4.3.1) and what detection,
+// re-initialization and tracking read: the content of the *initialization folder*.
+//
+// Pixel convention for every MF position in the tracking code: *image* pixels (distorted, as
+// seen in the PNGs, OpenCV's pixel centres). Sampson correction and triangulation work on
+// ideal pixels (PinholeCamera::undistort); a corrected point is mapped back to image pixels
+// (PinholeCamera::project of its ray) before it is stored.
+//
+// Owner: the set-up / re-initialization work (engine/tracking/setup_*). Tracking reads it.
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/geometry/types.h"
+
+namespace pm {
+
+enum class View { Left = 0, Right = 1 };
+inline const char* viewName(View v) { return v == View::Left ? "left" : "right"; }
+
+// Pairwise MF geometry of one view (thesis 4.2.3): entry (i, j) for MFs i and j.
+struct TopologyBuffers {
+  Eigen::MatrixXd distance;  // |x_j - x_i| in pixels
+  Eigen::MatrixXd dx;        // x_j - x_i
+  Eigen::MatrixXd dy;        // y_j - y_i
+};
+
+struct InitializationData {
+  std::string panel_type;
+  // Grey 8-bit frames of the panel at its initialization pose, and of the empty scene.
+  cv::Mat init_left, init_right;
+  cv::Mat background_left, background_right;
+  // Refined, stereo-matched, Sampson-corrected MFs in image pixels, in click order.
+  std::vector<Vec2> mf_left, mf_right;
+  Points3 mf_3d;  // triangulated, CamR, metres
+  // 21x21 binary signature patches from background subtraction (thesis 4.2.4), CV_8U 0/1.
+  std::vector<cv::Mat> patches_left, patches_right;
+  TopologyBuffers topology_left, topology_right;
+
+  int mfCount() const { return static_cast<int>(mf_left.size()); }
+};
+
+}  // namespace pm
