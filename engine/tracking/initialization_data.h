@@ -38,6 +38,9 @@ struct InitializationData {
   Points3 mf_3d;  // triangulated, CamR, metres
   // 21x21 binary signature patches from background subtraction (thesis 4.2.4), CV_8U 0/1.
   std::vector<cv::Mat> patches_left, patches_right;
+  // Where each patch was cut from the init frame (image pixels): 21x21 centred on the rounded
+  // MF, clipped to the image (4.2.4), so a patch may be smaller near a border.
+  std::vector<cv::Rect> patch_rects_left, patch_rects_right;
   TopologyBuffers topology_left, topology_right;
 
   int mfCount() const { return static_cast<int>(mf_left.size()); }

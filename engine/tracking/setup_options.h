@@ -1,0 +1,87 @@
+#pragma once
+// Every threshold of panel-type set-up (thesis 4.2.1, 4.2.3, 4.2.4, 5.4.3.1), object detection
+// (4.2.4) and re-initialization (4.2.2, 5.4.3.2), as a named field with its thesis section.
+// A panel type's configuration (panel_type_config.h) can set any of them.
+
+#include "engine/tracking/initialization_data.h"
+
+namespace pm {
+
+// Shi-Tomasi refinement of approximate MF positions inside a ROI around them (4.2.1).
+struct MfRefinementOptions {
+  double quality_level = 0.02;  // T_Shi_Tomasi, relative to the ROI's strongest corner (4.2.1)
+  double min_distance_px = 9.0; // minimum distance between returned corners (4.2.1)
+  int roi_reserve_px = 20;      // reserve r around the MFs' bounding box, clipped to image (4.2.1)
+  int window_px = 9;            // a corner refines an MF when inside its 9x9 window (4.2.1)
+  int block_size = 3;           // Shi-Tomasi covariation block (OpenCV default, [21])
+  int max_corners = 500;        // upper bound for the ROI's corner list (enough for 6-12 MFs)
+  int subpix_half_window = 2;   // cv::cornerSubPix half window: 5x5, inside the 9x9 window
+  int subpix_max_iterations = 40;
+  double subpix_epsilon = 0.01;  // px
+};
+
+// Pyramidal LK (Bouguet) as used between stereo views at set-up (4.2.1).
+struct LkOptions {
+  int pyramid_levels = 7;       // "a depth of 7 is selected for the image pyramids" (4.2.1)
+  int window_px = 7;            // 7x7 search window (4.2.1)
+  // T_residual_LK (4.2.1). Our residual is the SUM of absolute intensity differences over the
+  // window (OpenCV's per-pixel mean L1 error times the window area): 350 over 7x7 = 7.1 grey
+  // levels per pixel, ~3x the mean |difference| of two sigma-2 noisy views of the same patch.
+  double residual_max = 350.0;
+  int max_iterations = 30;
+  double epsilon = 0.01;
+};
+
+// Coarse-level validation gate (Fig. 5.3) as used at initialization and re-initialization
+// (5.4.3.1: +-4, +-4, +-2 px).
+struct CoarseGateOptions {
+  double distance_tol_px = 4.0;  // |d_ij - D_ij| (buffer of 2D distances)
+  double relative_tol_px = 4.0;  // |delta_ij - Delta_ij| per axis (buffer of relative distances)
+  double flow_tol_px = 2.0;      // |v_i - v_j| per axis (flow of the two MFs)
+  // An LK match replaces the winning-pair estimate when within this radius of it: the 7x7
+  // window of 5.4.3.1, half width 3.5 px.
+  double accept_radius_px = 3.5;
+};
+
+// Binary signature patches (4.2.4).
+struct SignaturePatchOptions {
+  int patch_px = 21;            // 21x21 patch centred on each MF, clipped to the image (4.2.4)
+  double bdiff_ratio = 0.15;    // T_bdiff: |I - B| / max|I - B| >= 0.15 -> 1 (4.2.4)
+  // Where max|I - B| is taken. The thesis takes it over the whole difference image; "mf_roi"
+  // (false here) would make it insensitive to occluders far from the panel.
+  bool max_over_mf_roi = false;
+};
+
+struct SetupOptions {
+  MfRefinementOptions refinement;  // CamL and CamR (4.2.1)
+  LkOptions stereo_lk;             // CamL -> CamR correspondences (4.2.1)
+  CoarseGateOptions gate;          // 5.4.3.1
+  SignaturePatchOptions patch;     // 4.2.4
+  int sampson_iterations = 2;      // Sampson's first-order correction, applied twice (5.4.3.1)
+};
+
+struct DetectionOptions {
+  SignaturePatchOptions patch;     // must equal the set-up's (the stored patches' threshold)
+  double similarity_min = 0.5;     // T_ratio: MF counts when 1 - d_H / A_patch >= 0.5 (4.2.4)
+  View arrival_camera = View::Left;  // processed first; the other view only once it is full (4.2.4)
+  int required_mfs = -1;           // confidence needed per camera; -1 = N_MF (4.2.4)
+};
+
+struct ReinitializationOptions {
+  // Registration of the stored init frames to the current ones (4.2.2). First pass: plain
+  // pyramidal LK of every MF (thesis parameters); its results give a coarse alignment.
+  LkOptions registration_lk;
+  // Coarse alignment from the MF topology (our addition, issue 5): a homography init -> current
+  // fitted by RANSAC to the first pass; the init frame is warped by it and LK is run again from
+  // the warped frame, which removes the scale/foreshortening of theta_Y +-30 deg, dz +-45 cm
+  // arrivals that plain 7x7 LK registration does not absorb.
+  bool coarse_alignment = true;
+  double alignment_inlier_px = 3.0;  // RANSAC reprojection threshold: a few px of LK error
+  int alignment_min_inliers = 4;     // a homography needs 4 points; fewer -> affine, then none
+  LkOptions refine_lk{.pyramid_levels = 3, .window_px = 7};  // second pass, small residual motion
+  CoarseGateOptions gate;            // same thresholds as 5.4.3.1 (5.4.3.2)
+  MfRefinementOptions refinement;    // Shi-Tomasi in the MFs' patches (4.2.2)
+  int sampson_iterations = 2;        // 5.4.3.2
+};
+
+}  // namespace pm
