@@ -24,8 +24,10 @@ struct ImportOptions {
   bool replace = false;  // overwrite an existing panel type of the same name
 };
 
-// All or nothing: the files land in "<store>/panel_types/<name>/" and the record is upserted in
-// one transaction; on any failure the store (database and folders) is as it was.
+// All or nothing: the files land in a fresh "<store>/panel_types/<name>.<stamp>/" and the record
+// is upserted to point at it in one transaction; on any failure (or a crash) the store's
+// database and the previous folder are as they were. A replaced folder is removed afterwards
+// only if an earlier import created it.
 Expected<ExportSummary> importPanelType(Store& store, const std::string& archive_path,
                                         const ImportOptions& options = {});
 

@@ -67,7 +67,7 @@ class RunRecorder {
   std::condition_variable wake_writer_, wake_callers_;
   std::deque<Item> queue_;
   uint64_t queued_total_ = 0, committed_total_ = 0;
-  bool in_flight_ = false, stopping_ = false, closed_ = false;
+  bool flush_requested_ = false, stopping_ = false, closed_ = false;
   std::optional<Error> failure_;
   std::thread writer_;
 };

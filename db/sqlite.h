@@ -120,6 +120,8 @@ class Database {
 // BEGIN IMMEDIATE ... COMMIT. Immediate so that a writer takes the write lock up front and the
 // busy timeout applies (a deferred read-then-write transaction in WAL mode fails with
 // SQLITE_BUSY_SNAPSHOT without waiting). Destroying an uncommitted Transaction rolls it back.
+// Begun inside another transaction it is a SAVEPOINT, so that store calls compose into one
+// atomic change.
 class Transaction {
  public:
   static Expected<Transaction> begin(Database& db);
@@ -131,8 +133,9 @@ class Transaction {
   void rollback();
 
  private:
-  explicit Transaction(Database* db) : db_(db) {}
+  Transaction(Database* db, bool nested) : db_(db), nested_(nested) {}
   Database* db_ = nullptr;
+  bool nested_ = false;
 };
 
 }  // namespace pm::db

@@ -111,5 +111,8 @@ class Store {
 // The schema migrations, exposed for tests and tools: brings an open database from its
 // PRAGMA user_version up to `target` (each step in its own transaction).
 Status migrate(Database& db, int target = Store::kSchemaVersion);
+// The file's schema version, or an error when it is newer than this panelmark or the file is
+// some other program's SQLite database. Reads only.
+Expected<int64_t> checkSchemaOwner(Database& db);
 
 }  // namespace pm::db

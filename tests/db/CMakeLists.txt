@@ -1,0 +1,6 @@
+# Store tests: real SQLite files in /tmp, real helper processes (db_test_writer).
+add_executable(db_test_writer db_test_writer.cpp)
+target_link_libraries(db_test_writer PRIVATE pm_db)
+panelmark_target_defaults(db_test_writer)
+
+panelmark_test(test_db_store SOURCES test_store.cpp LIBS pm_db LABELS db)
