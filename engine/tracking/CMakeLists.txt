@@ -1,0 +1,25 @@
+# Estimator: set-up, detection, re-initialization (setup side) and tracking.
+target_sources(pm_engine PRIVATE
+  # set-up, detection, re-initialization
+  mf_refinement.cpp
+  topology_buffers.cpp
+  lk_registration.cpp
+  coarse_gate.cpp
+  signature_patch.cpp
+  stereo_initialization.cpp
+  setup_controller.cpp
+  object_detector.cpp
+  reinitialization_controller.cpp
+  panel_type_config.cpp
+  initialization_folder.cpp
+)
+# tracking, results, evaluation
+target_sources(pm_engine PRIVATE
+  lk_tracker.cpp
+  coarse_supervisor.cpp
+  stereo_measurement.cpp
+  vnc_matcher.cpp
+  fine_supervisor.cpp
+  motion_estimator.cpp
+  tracking_controller.cpp
+)

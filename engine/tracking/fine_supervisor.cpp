@@ -1,0 +1,220 @@
+#include "engine/tracking/fine_supervisor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "engine/geometry/rigid_motion.h"
+#include "engine/tracking/stereo_measurement.h"
+#include "engine/tracking/vnc_matcher.h"
+
+namespace pm {
+namespace {
+
+double triangleArea(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return 0.5 * (b - a).cross(c - a).norm();
+}
+
+std::string num(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+Points3 columns(const Points3& p, const std::vector<int>& idx) {
+  Points3 out(3, long(idx.size()));
+  for (size_t k = 0; k < idx.size(); ++k) out.col(long(k)) = p.col(idx[k]);
+  return out;
+}
+
+// One evaluation of steps 1-4; returns the fit when the good set passes.
+std::optional<RigidTransform> evaluate(const FineReference& ref, const MfSet& set,
+                                       const FineSupervisionOptions& o, FineOutcome& out) {
+  ++out.passes;
+  const long n = ref.cloud.cols();
+  out.residual.assign(size_t(n), std::numeric_limits<double>::infinity());
+  out.drifted.assign(size_t(n), true);
+  auto r = displacementResiduals(ref, set.mf_3d);
+  if (!r) return std::nullopt;
+  out.residual = *r;
+  std::vector<int> good;
+  for (long i = 0; i < n; ++i) {
+    out.drifted[size_t(i)] = out.residual[size_t(i)] > o.drift_threshold;
+    if (!out.drifted[size_t(i)]) good.push_back(int(i));
+  }
+  if (!passesCardinalityAndCollinearity(ref, good, o)) return std::nullopt;
+  if (o.fit_measured_only && set.measured.size() == size_t(n)) {
+    std::vector<int> measured;
+    for (int i : good)
+      if (set.measured[size_t(i)]) measured.push_back(i);
+    if (passesCardinalityAndCollinearity(ref, measured, o)) good = measured;
+  }
+  auto fit = estimateRigidArun(columns(ref.cloud, good), columns(set.mf_3d, good));
+  if (!fit) return std::nullopt;
+  return *fit;
+}
+
+void reproject(const StereoRig& rig, const FineReference& ref, const RigidTransform& fit,
+               const std::vector<bool>& which, MfSet& set, std::vector<SupervisionEvent>& events,
+               const std::vector<double>& residual) {
+  for (size_t k = 0; k < which.size(); ++k) {
+    if (!which[k]) continue;
+    const Vec3 X = fit.apply(ref.cloud.col(long(k)));
+    set.mf_3d.col(long(k)) = X;
+    set.mf_left[k] = projectLeft(rig, X);
+    set.mf_right[k] = projectRight(rig, X);
+    const std::string d = "residual " + num("%.4f", residual[k]);
+    events.push_back({"fine_reprojected", View::Left, int(k), d});
+    events.push_back({"fine_reprojected", View::Right, int(k), d});
+  }
+}
+
+int bestMf(const std::vector<double>& residual) {
+  return int(std::min_element(residual.begin(), residual.end()) - residual.begin());
+}
+
+Vec2 relativeTo(const std::vector<Vec2>& mf, const TopologyBuffers& T, int best, int k) {
+  return mf[size_t(best)] + Vec2(T.dx(best, k), T.dy(best, k));
+}
+
+}  // namespace
+
+Expected<FineReference> makeFineReference(const Points3& cloud, const cv::Mat& image_left,
+                                          const cv::Mat& image_right,
+                                          const std::vector<Vec2>& mf_left,
+                                          const std::vector<Vec2>& mf_right) {
+  if (auto s = checkPointCloud(cloud, "reference MF cloud"); !s) return s.error();
+  auto nrm = normalizeCloud(cloud);
+  if (!nrm) return nrm.error();
+  FineReference ref;
+  ref.cloud = cloud;
+  ref.normalized = *nrm;
+  const Points3& p = ref.normalized.points;
+  const long n = p.cols();
+  ref.min_distance = ref.min_area = std::numeric_limits<double>::infinity();
+  for (long i = 0; i < n; ++i)
+    for (long j = i + 1; j < n; ++j) {
+      ref.min_distance = std::min(ref.min_distance, (p.col(j) - p.col(i)).norm());
+      for (long k = j + 1; k < n; ++k)
+        ref.min_area = std::min(ref.min_area, triangleArea(p.col(i), p.col(j), p.col(k)));
+    }
+  ref.image_left = image_left;
+  ref.image_right = image_right;
+  ref.mf_left = mf_left;
+  ref.mf_right = mf_right;
+  return ref;
+}
+
+Expected<std::vector<double>> displacementResiduals(const FineReference& ref, const Points3& cloud) {
+  if (cloud.cols() != ref.cloud.cols())
+    return makeError("fine supervision: " + std::to_string(cloud.cols()) + " MFs, the reference has " +
+                     std::to_string(ref.cloud.cols()));
+  auto cur = normalizeCloud(cloud);
+  if (!cur) return cur.error();
+  // The rotation reference -> current (centred clouds, so it acts on S_N directly).
+  auto rot = estimateRigidArun(ref.cloud, cloud);
+  if (!rot) return rot.error();
+  const Points3 derotated = rot->R.transpose() * cur->points;
+  std::vector<double> r(size_t(cloud.cols()));
+  for (long i = 0; i < cloud.cols(); ++i)
+    r[size_t(i)] = (derotated.col(i) - ref.normalized.points.col(i)).cwiseAbs().sum();  // eq. 5.7
+  return r;
+}
+
+bool passesCardinalityAndCollinearity(const FineReference& ref, const std::vector<int>& good,
+                                      const FineSupervisionOptions& o) {
+  if (int(good.size()) < o.min_good_mfs) return false;
+  const Points3& p = ref.normalized.points;
+  double max_d = 0.0, max_a = 0.0;
+  for (size_t a = 0; a < good.size(); ++a)
+    for (size_t b = a + 1; b < good.size(); ++b) {
+      max_d = std::max(max_d, (p.col(good[b]) - p.col(good[a])).norm());
+      for (size_t c = b + 1; c < good.size(); ++c)
+        max_a = std::max(max_a, triangleArea(p.col(good[a]), p.col(good[b]), p.col(good[c])));
+    }
+  return max_d > o.min_distance_factor * ref.min_distance && max_a > o.min_area_factor * ref.min_area;
+}
+
+FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReference& ref,
+                          const TopologyBuffers& topology_left,
+                          const TopologyBuffers& topology_right, const cv::Mat& current_left,
+                          const cv::Mat& current_right, const TrackingOptions& options, MfSet& set,
+                          std::vector<SupervisionEvent>& events) {
+  const FineSupervisionOptions& o = options.fine;
+  FineOutcome out;
+  const size_t n = size_t(ref.cloud.cols());
+  if (set.mf_left.size() != n || set.mf_right.size() != n || size_t(set.mf_3d.cols()) != n) {
+    out.path = "skipped";
+    return out;
+  }
+  auto remeasure = [&]() {
+    StereoMeasurement m = measureStereo(rig, F, set.mf_left, set.mf_right,
+                                        options.sampson_iterations, options.triangulation);
+    set.mf_left = m.mf_left;
+    set.mf_right = m.mf_right;
+    set.mf_3d = m.mf_3d;
+  };
+  auto finish = [&](const RigidTransform& fit, const char* path) {
+    std::vector<bool> which = out.drifted;
+    if (o.reproject_all) which.assign(n, true);
+    reproject(rig, ref, fit, which, set, events, out.residual);
+    out.reference_to_current = fit;
+    out.path = path;
+  };
+
+  if (auto fit = evaluate(ref, set, o, out)) {
+    finish(*fit, "fit");
+    return out;
+  }
+  int best = bestMf(out.residual);
+  for (int attempt = 0; attempt < o.retries; ++attempt) {
+    // Replenish every other MF from the best one with the buffers of relative displacements.
+    events.push_back({"fine_replenished_from_best", View::Left, best,
+                      "residual " + num("%.4f", out.residual[size_t(best)])});
+    events.push_back({"fine_replenished_from_best", View::Right, best,
+                      "residual " + num("%.4f", out.residual[size_t(best)])});
+    const std::vector<Vec2> left0 = set.mf_left, right0 = set.mf_right;
+    set.measured.clear();  // every MF but the best is now an extrapolation
+    for (size_t k = 0; k < n; ++k) {
+      if (int(k) == best) continue;
+      set.mf_left[k] = relativeTo(left0, topology_left, best, int(k));
+      set.mf_right[k] = relativeTo(right0, topology_right, best, int(k));
+    }
+    remeasure();
+    if (auto fit = evaluate(ref, set, o, out)) {
+      finish(*fit, "fit_after_replenish");
+      return out;
+    }
+    best = bestMf(out.residual);
+  }
+  // Last resort: VNC against the reference frame, else the position relative to the best MF.
+  const std::vector<Vec2> left0 = set.mf_left, right0 = set.mf_right;
+  for (size_t k = 0; k < n; ++k) {
+    if (!out.drifted[k] || int(k) == best) continue;
+    for (int v = 0; v < 2; ++v) {
+      const View view = View(v);
+      const cv::Mat& ref_img = v == 0 ? ref.image_left : ref.image_right;
+      const cv::Mat& cur_img = v == 0 ? current_left : current_right;
+      const Vec2& ref_mf = v == 0 ? ref.mf_left[k] : ref.mf_right[k];
+      std::vector<Vec2>& mf = v == 0 ? set.mf_left : set.mf_right;
+      const VncMatch m = matchVnc(ref_img, ref_mf, cur_img, mf[k], options.vnc);
+      if (m.found) {
+        mf[k] = m.position;
+        events.push_back({"fine_vnc", view, int(k),
+                          "score " + num("%.3f", m.score) + ", hamming " +
+                              std::to_string(m.hamming_before) + " -> " +
+                              std::to_string(m.hamming_after)});
+      } else {
+        mf[k] = relativeTo(v == 0 ? left0 : right0, v == 0 ? topology_left : topology_right, best,
+                           int(k));
+        events.push_back({"fine_relative", view, int(k), "VNC score " + num("%.3f", m.score)});
+      }
+    }
+  }
+  remeasure();
+  out.path = "vnc";
+  return out;
+}
+
+}  // namespace pm

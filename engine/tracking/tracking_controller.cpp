@@ -1,0 +1,179 @@
+#include "engine/tracking/tracking_controller.h"
+
+#include <limits>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "engine/tracking/coarse_supervisor.h"
+#include "engine/tracking/motion_estimator.h"
+#include "engine/tracking/stereo_measurement.h"
+
+namespace pm {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string sizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+}  // namespace
+
+int TrackedFrame::lostCount() const {
+  int lost = 0;
+  for (size_t i = 0; i < mf_left.size(); ++i)
+    if (!mf_left[i].allFinite() || i >= mf_right.size() || !mf_right[i].allFinite()) ++lost;
+  return lost;
+}
+
+Expected<cv::Mat> TrackingController::checkFrame(const cv::Mat& image, const PinholeCamera& cam,
+                                                 const char* which) const {
+  if (image.empty()) return makeError(std::string("tracking: the ") + which + " frame is empty");
+  if (image.cols != cam.width || image.rows != cam.height)
+    return makeError(std::string("tracking: the ") + which + " frame is " +
+                     sizeText(image.cols, image.rows) + ", the calibration expects " +
+                     sizeText(cam.width, cam.height));
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    return makeError(std::string("tracking: the ") + which + " frame is not 8-bit grey or colour");
+  if (image.channels() == 1) return image;
+  cv::Mat grey;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+Expected<TrackingController> TrackingController::create(const StereoRig& rig,
+                                                        const TrackingStart& start,
+                                                        const TrackingOptions& options) {
+  TrackingController c;
+  c.rig_ = rig;
+  c.F_ = rig.fundamental();
+  c.options_ = options;
+  const size_t n = start.mf_left.size();
+  if (n < 3) return makeError("tracking: " + std::to_string(n) + " MFs, at least 3 are needed");
+  if (start.mf_right.size() != n)
+    return makeError("tracking: " + std::to_string(n) + " MFs in CamL but " +
+                     std::to_string(start.mf_right.size()) + " in CamR");
+  auto left = c.checkFrame(start.left, rig.left, "left start");
+  if (!left) return left.error();
+  auto right = c.checkFrame(start.right, rig.right, "right start");
+  if (!right) return right.error();
+
+  const int sampson = options.supervision ? options.sampson_iterations : 0;
+  StereoMeasurement m = measureStereo(rig, c.F_, start.mf_left, start.mf_right, sampson,
+                                      options.triangulation);
+  if (m.failed > 0)
+    return makeError("tracking: " + std::to_string(m.failed) +
+                     " start MFs cannot be triangulated (missing, or behind the cameras)");
+  auto ref = makeFineReference(m.mf_3d, *left, *right, m.mf_left, m.mf_right);
+  if (!ref) return makeError("tracking start: " + ref.message());
+  c.reference_ = std::move(*ref);
+  c.last_.mf_left = m.mf_left;
+  c.last_.mf_right = m.mf_right;
+  c.last_.mf_3d = m.mf_3d;
+  c.topology_[0] = buildTopologyBuffers(m.mf_left);
+  c.topology_[1] = buildTopologyBuffers(m.mf_right);
+  c.pyramid_[0] = buildFramePyramid(*left, options.lk);
+  c.pyramid_[1] = buildFramePyramid(*right, options.lk);
+  return c;
+}
+
+Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const cv::Mat& right_in) {
+  auto left = checkFrame(left_in, rig_.left, "left");
+  if (!left) return left.error();
+  auto right = checkFrame(right_in, rig_.right, "right");
+  if (!right) return right.error();
+  const size_t n = last_.mf_left.size();
+  FramePyramid cur[2] = {buildFramePyramid(*left, options_.lk), buildFramePyramid(*right, options_.lk)};
+  const std::vector<Vec2>* prev[2] = {&last_.mf_left, &last_.mf_right};
+
+  // Where the previous inter-frame motion puts the MFs now (LK start and coarse fallback).
+  std::vector<Vec2> predicted[2];
+  if (options_.supervision && last_.motion_valid) {
+    for (auto& p : predicted) p.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3 X = last_.motion.apply(last_.mf_3d.col(long(i)));
+      predicted[0][i] = projectLeft(rig_, X);
+      predicted[1][i] = projectRight(rig_, X);
+    }
+  }
+  const bool use_guess = options_.supervision && options_.lk.predict_from_previous_motion;
+  LkTrack lk[2];
+  for (int v = 0; v < 2; ++v)
+    lk[v] = trackLk(pyramid_[v], cur[v], *prev[v], use_guess ? predicted[v] : std::vector<Vec2>{},
+                    options_.lk);
+
+  TrackedFrame out;
+  for (int v = 0; v < 2; ++v) {
+    int lost = 0;
+    for (size_t i = 0; i < n; ++i)
+      if (!lk[v].ok[i] && (*prev[v])[i].allFinite()) {
+        ++lost;
+        out.events.push_back({"lk_rejected", View(v), int(i),
+                              "residual " + std::to_string(int(lk[v].residual[i]))});
+      }
+    (v == 0 ? out.lk_lost_left : out.lk_lost_right) = lost;
+  }
+
+  MfSet set;
+  if (!options_.supervision) {
+    // Plain LK: a rejected MF is lost.
+    for (int v = 0; v < 2; ++v) {
+      std::vector<Vec2>& dst = v == 0 ? set.mf_left : set.mf_right;
+      dst = lk[v].position;
+      for (size_t i = 0; i < n; ++i)
+        if (!lk[v].ok[i]) dst[i] = Vec2(kNaN, kNaN);
+    }
+    StereoMeasurement m = measureStereo(rig_, F_, set.mf_left, set.mf_right, 0, options_.triangulation);
+    set.mf_3d = m.mf_3d;
+  } else {
+    CoarseViewInput in[2];
+    for (int v = 0; v < 2; ++v) {
+      in[v].previous = *prev[v];
+      in[v].tracked = lk[v].position;
+      in[v].ok = lk[v].ok;
+      in[v].topology = &topology_[v];
+      in[v].predicted = predicted[v];
+    }
+    CoarseOutcome coarse = superviseCoarse(in[0], in[1], options_.coarse);
+    out.events.insert(out.events.end(), coarse.events.begin(), coarse.events.end());
+    StereoMeasurement m = measureStereo(rig_, F_, coarse.view[0].positions, coarse.view[1].positions,
+                                        options_.sampson_iterations, options_.triangulation);
+    set.mf_left = m.mf_left;
+    set.mf_right = m.mf_right;
+    set.mf_3d = m.mf_3d;
+    // An MF that cannot be triangulated keeps the place the previous motion gives it.
+    for (size_t i = 0; i < n; ++i) {
+      if (set.mf_3d.col(long(i)).allFinite()) continue;
+      const Vec3 X = last_.motion.apply(last_.mf_3d.col(long(i)));
+      set.mf_3d.col(long(i)) = X;
+      set.mf_left[i] = projectLeft(rig_, X);
+      set.mf_right[i] = projectRight(rig_, X);
+      out.events.push_back({"triangulation_failed", View::Right, int(i), "kept the predicted point"});
+    }
+    set.measured.assign(n, false);
+    for (size_t i = 0; i < n; ++i)
+      set.measured[i] = coarse.view[0].measured[i] && coarse.view[1].measured[i];
+    FineOutcome fine = superviseFine(rig_, F_, reference_, topology_[0], topology_[1], *left,
+                                     *right, options_, set, out.events);
+    out.fine_path = fine.path;
+    topology_[0] = buildTopologyBuffers(set.mf_left);
+    topology_[1] = buildTopologyBuffers(set.mf_right);
+  }
+
+  out.mf_left = std::move(set.mf_left);
+  out.mf_right = std::move(set.mf_right);
+  out.mf_3d = std::move(set.mf_3d);
+  if (auto motion = estimateMotion(last_.mf_3d, out.mf_3d, options_.motion)) {
+    out.motion = *motion;
+    out.motion_valid = true;
+  } else {
+    out.events.push_back({"motion_unavailable", View::Right, -1, motion.message()});
+  }
+  if (auto pose = estimateMotion(reference_.cloud, out.mf_3d, options_.motion)) out.pose = *pose;
+
+  pyramid_[0] = std::move(cur[0]);
+  pyramid_[1] = std::move(cur[1]);
+  last_ = out;
+  return out;
+}
+
+}  // namespace pm

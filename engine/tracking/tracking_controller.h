@@ -1,0 +1,69 @@
+#pragma once
+// The per-frame tracking controller (thesis Fig. 3.13, 4.4, 5.2-5.4): for one stereo frame,
+// LK in both views -> coarse supervision -> Sampson (ideal pixels, twice) -> triangulation ->
+// fine supervision -> topology buffers re-populated -> motion (previous -> current).
+// MFs are matched by index; their number is constant all run long (supervised mode). With
+// options.supervision = false it is plain pyramidal LK with the residual gate: a rejected MF is
+// lost (NaN) for the rest of the run.
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/core/expected.h"
+#include "engine/geometry/stereo_rig.h"
+#include "engine/tracking/events.h"
+#include "engine/tracking/fine_supervisor.h"
+#include "engine/tracking/lk_tracker.h"
+#include "engine/tracking/tracking_options.h"
+
+namespace pm {
+
+// The MF set at the first tracked frame (the re-initialization result): the "GT frame" of fine
+// supervision (5.4.2.2).
+struct TrackingStart {
+  cv::Mat left, right;                  // grey frames (CV_8UC1, or CV_8UC3 converted)
+  std::vector<Vec2> mf_left, mf_right;  // image pixels, click order
+};
+
+struct TrackedFrame {
+  std::vector<Vec2> mf_left, mf_right;  // image pixels, click order (NaN = lost, plain LK only)
+  Points3 mf_3d;                        // CamR, metres
+  RigidTransform motion;                // previous -> current frame (identity when unknown)
+  RigidTransform pose;                  // reference frame -> current frame
+  bool motion_valid = false;
+  std::vector<SupervisionEvent> events;
+  int lk_lost_left = 0, lk_lost_right = 0;  // MFs LK lost or the residual gate rejected
+  std::string fine_path;                // FineOutcome::path, empty without supervision
+  int lostCount() const;                // MFs with no position in a view (plain LK)
+};
+
+class TrackingController {
+ public:
+  // Fails on an MF count < 3, mismatched left/right counts, frames of the wrong size for the rig,
+  // or MFs that cannot be triangulated.
+  static Expected<TrackingController> create(const StereoRig& rig, const TrackingStart& start,
+                                             const TrackingOptions& options = {});
+
+  // One stereo frame. Fails (and leaves the state untouched) on an empty or wrong-size frame.
+  Expected<TrackedFrame> track(const cv::Mat& left, const cv::Mat& right);
+
+  const TrackedFrame& last() const { return last_; }
+  const TrackingOptions& options() const { return options_; }
+  int mfCount() const { return int(last_.mf_left.size()); }
+  const FineReference& reference() const { return reference_; }
+
+ private:
+  TrackingController() = default;
+  Expected<cv::Mat> checkFrame(const cv::Mat& image, const PinholeCamera& cam, const char* which) const;
+
+  StereoRig rig_;
+  Mat3 F_ = Mat3::Identity();
+  TrackingOptions options_;
+  FineReference reference_;
+  FramePyramid pyramid_[2];
+  TopologyBuffers topology_[2];
+  TrackedFrame last_;
+};
+
+}  // namespace pm

@@ -1,0 +1,78 @@
+#pragma once
+// Every threshold of the per-frame tracking controller (thesis 4.4, 5.2-5.4), one named field
+// each, with the section it comes from. Defaults are the thesis values.
+
+#include "engine/geometry/rigid_motion.h"
+#include "engine/geometry/triangulation.h"
+
+namespace pm {
+
+// Pyramidal Lucas-Kanade (Bouguet) between successive frames of one view, thesis 4.4.1.
+// (setup_options.h has its own LkOptions for the stereo and registration passes.)
+struct TrackingLkOptions {
+  int pyramid_levels = 7;          // 4.4.1 / 4.2: 7 pyramid levels (OpenCV maxLevel = 6)
+  int window_px = 7;               // 4.4.1: 7x7 integration window
+  // T_residual_LK (4.4.1): an MF whose LK residual exceeds it is lost. Same measure as set-up
+  // (setup_options.h): the SUM of absolute intensity differences over the 7x7 window (OpenCV's
+  // mean L1 error times the window area), i.e. 7.1 grey levels per pixel on average.
+  double residual_gate = 350.0;
+  int max_iterations = 30;         // per level (OpenCV default; not in the thesis)
+  double epsilon_px = 0.01;        // per-level convergence (OpenCV default; not in the thesis)
+  // Go beyond the thesis: start LK at the position predicted by the previous inter-frame motion
+  // (supervised mode only). Keeps LK's search short at low frame rates.
+  bool predict_from_previous_motion = true;
+};
+
+// Coarse-level supervision, thesis 5.4.1 (Fig. 5.3).
+struct CoarseSupervisionOptions {
+  double distance_tolerance_px = 2.0;      // test 1: |d_ij - D_ij| <= 2 px
+  double displacement_tolerance_px = 2.0;  // test 2: |dx_ij - DX_ij|, |dy_ij - DY_ij| <= 2 px
+  double flow_tolerance_px = 2.0;          // test 3: |flow_i - flow_j| <= 2 px in x and in y
+  // 5.4.1: with a winner in one view only, its flow is carried to the other view.
+  bool cross_view_extrapolation = true;
+  // 5.4.1: with no winner in either view, the previous frame's motion is reused.
+  bool previous_motion_fallback = true;
+  // The thesis stops at the first pair passing the three tests. With `most_support` we test every
+  // pair and keep the one whose flow the most other MFs share (a pair of MFs caught together by a
+  // moving occluder passes the three tests too, but rarely has the majority behind it).
+  bool most_support = true;
+};
+
+// Fine-level supervision, thesis 5.4.2.2 (Fig. 5.7b).
+struct FineSupervisionOptions {
+  double drift_threshold = 0.02;   // T_delta: L1 displacement residual in S_N (eq. 5.7)
+  int min_good_mfs = 3;            // cardinality test: >= 3 MFs with residual <= T_delta
+  double min_distance_factor = 1.5;  // non-degeneracy: max distance > 1.5 * D_min of the reference
+  double min_area_factor = 1.5;      // non-degeneracy: max triangle area > 1.5 * A_min
+  int retries = 1;                 // replenish from the best MF and retry once (Fig. 5.7b)
+  // The thesis re-projects the drifted MFs only. With `reproject_all` the good MFs are moved onto
+  // the fitted rigid model too (a model-based refinement; on by default: LK's per-step error, ~0.2 px, would otherwise
+  // random-walk up to T_delta, ~2 px, before the thesis rule re-projects an MF).
+  bool reproject_all = true;
+  // Our addition: the rigid fit uses only the good MFs that LK measured in both views this frame
+  // (when they pass the cardinality and collinearity test); MFs that coarse supervision corrected
+  // or replenished are extrapolations of the winner's flow and carry no measurement.
+  bool fit_measured_only = true;
+};
+
+// Variance-normalized correlation with block-truncation masks, thesis 5.4.2.2 (Fig. 5.9).
+struct VncOptions {
+  int mask_window_px = 11;         // 11x11 block-truncation binary masks around the MF
+  int search_px = 7;               // 7x7 candidate positions around the drifted MF
+  double min_score = 0.8;          // accept the best candidate if its VNC score > 0.8
+};
+
+struct TrackingOptions {
+  // false = plain pyramidal LK with the residual gate only (`panelmark track --no-supervision`):
+  // no coarse or fine supervision, no prediction, no Sampson correction of the tracked points.
+  bool supervision = true;
+  TrackingLkOptions lk;
+  CoarseSupervisionOptions coarse;
+  FineSupervisionOptions fine;
+  VncOptions vnc;
+  int sampson_iterations = 2;      // 5.4.2.1: Sampson's correction applied twice
+  TriangulationMethod triangulation = TriangulationMethod::Linear;  // 5.2: linear (mid-point alt.)
+  MotionMethod motion = MotionMethod::Arun;                         // 5.3: Arun (Kuang-Liu alt.)
+};
+
+}  // namespace pm

@@ -1,0 +1,318 @@
+// Set-up, object detection and re-initialization on a synthetic station with known truth
+// (setup_scene.h). Tolerances: a cornerSubPix corner on a 15-45 grey-level, 0.7 px-blurred
+// corner under sigma-2 noise errs by ~0.1-0.2 px, so refinement is held to 0.3 px RMS; issue 5
+// asks re-initialization for <= 0.6 px RMS over theta_Y in [-30, 30] deg x dz in [-45, 45] cm.
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "engine/tracking/coarse_gate.h"
+#include "engine/tracking/initialization_folder.h"
+#include "engine/tracking/mf_refinement.h"
+#include "engine/tracking/object_detector.h"
+#include "engine/tracking/panel_type_config.h"
+#include "engine/tracking/reinitialization_controller.h"
+#include "engine/tracking/setup_controller.h"
+#include "tests/engine/tracking/setup_scene.h"
+
+namespace pm {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Err { double rms = 0, max = 0; };
+Err errors(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  Err e;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double d = (a[i] - b[i]).norm();
+    e.rms += d * d;
+    e.max = std::max(e.max, d);
+  }
+  e.rms = std::sqrt(e.rms / static_cast<double>(a.size()));
+  return e;
+}
+
+// One shared scene and set-up: rendering is the slow part.
+struct Fixture {
+  test::SetupScene scene;
+  test::SetupFrame init;
+  cv::Mat bg_left, bg_right;
+  std::vector<Vec2> clicks;
+  Fixture() {
+    init = scene.render(test::SetupScene::initPose());
+    bg_left = scene.background(0);
+    bg_right = scene.background(1);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> off(-3.0, 3.0);  // an engineer's approximate click
+    for (const auto& p : init.mf_left) clicks.push_back(p + Vec2(off(rng), off(rng)));
+  }
+  SetupInput input() const {
+    return {"door", init.left, init.right, bg_left, bg_right, clicks};
+  }
+};
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+TEST(MfRefinement, ClicksWithin3PxConvergeToTheTrueCorners) {
+  auto& f = fixture();
+  const RefinedMfs r = refineMfs(f.init.left, f.clicks, MfRefinementOptions{});
+  for (bool ok : r.refined) EXPECT_TRUE(ok);
+  const Err before = errors(f.clicks, f.init.mf_left), after = errors(r.points, f.init.mf_left);
+  std::printf("MF refinement (CamL): clicks %.2f px RMS -> %.3f px RMS, max %.3f px\n", before.rms,
+              after.rms, after.max);
+  EXPECT_LT(after.rms, 0.3);
+  EXPECT_LT(after.max, 0.6);
+}
+
+TEST(MfRefinement, RoiIsTheBoundingBoxGrownByTheReserveAndClipped) {
+  const cv::Rect r = mfRoi({Vec2(10, 100), Vec2(200, 300)}, 20, cv::Size(640, 480));
+  EXPECT_EQ(r.x, 0);  // 10 - 20 clipped
+  EXPECT_EQ(r.y, 80);
+  EXPECT_EQ(r.x + r.width, 221);
+  EXPECT_EQ(r.y + r.height, 321);
+}
+
+TEST(CoarseGate, CorrectsAWrongMatchAndReplenishesAMissingOne) {
+  std::vector<Vec2> ref{{100, 100}, {200, 100}, {200, 180}, {100, 180}, {150, 140}};
+  const Vec2 disparity(-30.5, 1.0);
+  std::vector<Vec2> to;
+  for (const auto& p : ref) to.push_back(p + disparity);
+  std::vector<bool> valid(ref.size(), true);
+  to[2] += Vec2(12, -7);  // an LK outlier
+  valid[4] = false;       // rejected by the residual gate
+  std::vector<SupervisionEvent> ev;
+  const GateResult g = coarseGate(ref, ref, to, valid, CoarseGateOptions{}, View::Right, &ev);
+  ASSERT_TRUE(g.winner_found);
+  EXPECT_NE(g.winner_i, 2);
+  EXPECT_NE(g.winner_j, 2);
+  EXPECT_LT((g.points[2] - (ref[2] + disparity)).norm(), 1e-9);
+  EXPECT_LT((g.points[4] - (ref[4] + disparity)).norm(), 1e-9);
+  EXPECT_FALSE(g.accepted[2]);
+  EXPECT_TRUE(g.accepted[0]);
+  int corrected = 0, replenished = 0;
+  for (const auto& e : ev) {
+    corrected += e.kind == "corrected" && e.mf == 2;
+    replenished += e.kind == "replenished" && e.mf == 4;
+  }
+  EXPECT_EQ(corrected, 1);
+  EXPECT_EQ(replenished, 1);
+}
+
+TEST(CoarseGate, NoWinnerWhenEveryPairDisagreesWithTheTopology) {
+  std::vector<Vec2> ref{{100, 100}, {200, 100}, {200, 180}};
+  std::vector<Vec2> to{{100, 100}, {230, 100}, {150, 240}};  // scaled/sheared far beyond +-4 px
+  const GateResult g = coarseGate(ref, ref, to, {true, true, true}, CoarseGateOptions{}, View::Left, nullptr);
+  EXPECT_FALSE(g.winner_found);
+}
+
+TEST(Setup, ProducesStereoMfsAnd3dCloseToTruth) {
+  auto& f = fixture();
+  auto rep = runSetup(f.input(), f.scene.rig());
+  ASSERT_TRUE(rep.ok()) << rep.message();
+  const auto& d = rep->data;
+  ASSERT_EQ(d.mfCount(), 10);
+  const Err el = errors(d.mf_left, f.init.mf_left), er = errors(d.mf_right, f.init.mf_right);
+  double ex = 0, ey = 0, ez = 0;
+  for (int i = 0; i < 10; ++i) {
+    const Vec3 e = d.mf_3d.col(i) - f.init.mf_3d.col(i);
+    ex += e.x() * e.x(); ey += e.y() * e.y(); ez += e.z() * e.z();
+  }
+  ex = std::sqrt(ex / 10) * 1e3; ey = std::sqrt(ey / 10) * 1e3; ez = std::sqrt(ez / 10) * 1e3;
+  std::printf("set-up: CamL %.3f px RMS (max %.3f), CamR %.3f px RMS (max %.3f); 3D RMSE %.2f / %.2f / %.2f mm; "
+              "epipolar before Sampson %.3f px\n", el.rms, el.max, er.rms, er.max, ex, ey, ez,
+              rep->max_epipolar_before_px);
+  EXPECT_LT(el.rms, 0.3);
+  EXPECT_LT(er.rms, 0.3);
+  // 0.3 px of disparity is ~6 mm of depth at 3.1 m (issue 5); lateral ~0.3 px = 0.8 mm.
+  EXPECT_LT(ex, 1.5);
+  EXPECT_LT(ey, 1.5);
+  EXPECT_LT(ez, 6.0);
+  // Signature patches: 21x21 away from the border, 0/1 valued, and not all ones near the
+  // window opening (the opening shows the background).
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(d.patches_left[i].size(), cv::Size(21, 21));
+    double mx;
+    cv::minMaxLoc(d.patches_left[i], nullptr, &mx);
+    EXPECT_LE(mx, 1.0);
+  }
+  EXPECT_LT(cv::countNonZero(d.patches_left[4]), 21 * 21);
+  EXPECT_NEAR(d.topology_left.distance(0, 1), (d.mf_left[1] - d.mf_left[0]).norm(), 1e-12);
+  EXPECT_NEAR(d.topology_right.dx(2, 5), d.mf_right[5].x() - d.mf_right[2].x(), 1e-12);
+}
+
+TEST(Setup, RejectsBadInputNamingIt) {
+  auto& f = fixture();
+  SetupInput in = f.input();
+  in.clicks[3] = Vec2(700, 20);
+  auto r = runSetup(in, f.scene.rig());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("click 3"), std::string::npos) << r.message();
+  in = f.input();
+  cv::resize(in.init_right, in.init_right, cv::Size(320, 240));
+  r = runSetup(in, f.scene.rig());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("initialization right frame is 320x240"), std::string::npos) << r.message();
+  in = f.input();
+  in.clicks.clear();
+  EXPECT_FALSE(runSetup(in, f.scene.rig()).ok());
+}
+
+InitializationData& setupData() {
+  static InitializationData d = [] {
+    auto r = runSetup(fixture().input(), fixture().scene.rig());
+    EXPECT_TRUE(r.ok());
+    return r->data;
+  }();
+  return d;
+}
+
+TEST(ObjectDetection, FiresWithinOneFrameOfAllMfsWithin10PxOfTheirInitPositions) {
+  auto& f = fixture();
+  auto det = ObjectDetector::create(setupData());
+  ASSERT_TRUE(det.ok()) << det.message();
+  // The panel slides in along X (from CamL's side) and stops 2 cm past the init pose.
+  int criterion = -1, detected = -1, k = 0;
+  for (double dx = -0.30; dx <= 0.02 + 1e-9; dx += 0.004, ++k) {
+    const auto fr = f.scene.render(test::SetupScene::arrivalPose(0.0, 0.0, dx));
+    bool within = true;
+    for (int i = 0; i < 10; ++i)
+      within = within && (fr.mf_left[i] - f.init.mf_left[i]).norm() <= 10.0 &&
+               (fr.mf_right[i] - f.init.mf_right[i]).norm() <= 10.0;
+    if (within && criterion < 0) criterion = k;
+    auto r = det->process(fr.left, fr.right);
+    ASSERT_TRUE(r.ok()) << r.message();
+    if (r->detected && detected < 0) detected = k;
+  }
+  std::printf("detection: frame %d, criterion frame %d (1 frame = 4 mm = ~1.5 px)\n", detected, criterion);
+  ASSERT_GE(criterion, 0);
+  ASSERT_GE(detected, 0);
+  EXPECT_LE(std::abs(detected - criterion), 1);
+}
+
+TEST(ObjectDetection, DoesNotFireOnTheEmptySceneAndChecksFrames) {
+  auto& f = fixture();
+  auto det = ObjectDetector::create(setupData());
+  ASSERT_TRUE(det.ok());
+  auto r = det->process(f.scene.background(0), f.scene.background(1));
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->detected);
+  EXPECT_LT(r->left.confidence, 10);
+  EXPECT_FALSE(r->right.processed);  // the arrival camera was not full
+  cv::Mat small(240, 320, CV_8U, cv::Scalar(0));
+  auto bad = det->process(small, f.init.right);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("left frame is 320x240"), std::string::npos) << bad.message();
+  // The init frames themselves are detected, with every ratio ~1.
+  auto same = det->process(f.init.left, f.init.right);
+  ASSERT_TRUE(same.ok());
+  EXPECT_TRUE(same->detected);
+  for (double v : same->right.ratios) EXPECT_GT(v, 0.9);
+}
+
+TEST(ObjectDetection, ArrivalCameraIsConfigurable) {
+  auto& f = fixture();
+  DetectionOptions o;
+  o.arrival_camera = View::Right;
+  auto det = ObjectDetector::create(setupData(), o);
+  ASSERT_TRUE(det.ok());
+  auto r = det->process(f.scene.background(0), f.scene.background(1));
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->right.processed);
+  EXPECT_FALSE(r->left.processed);
+}
+
+TEST(Reinitialization, MfsWithin06PxRmsOverTheArrivalGrid) {
+  auto& f = fixture();
+  const auto& init = setupData();
+  double worst = 0.0;
+  for (double theta : {-30.0, -15.0, 0.0, 15.0, 30.0})
+    for (double dz : {-0.45, 0.0, 0.45}) {
+      const auto fr = f.scene.render(test::SetupScene::arrivalPose(theta, dz, 0.03));
+      auto r = reinitialize(init, f.scene.rig(), fr.left, fr.right);
+      ASSERT_TRUE(r.ok()) << theta << " deg, " << dz << " m: " << r.message();
+      ASSERT_EQ(r->mf_left.size(), 10u);
+      const Err el = errors(r->mf_left, fr.mf_left), er = errors(r->mf_right, fr.mf_right);
+      std::printf("re-init theta %+5.1f dz %+5.2f: CamL %.3f px RMS (max %.3f), CamR %.3f px RMS (max %.3f)\n",
+                  theta, dz, el.rms, el.max, er.rms, er.max);
+      EXPECT_LE(el.rms, 0.6) << theta << " deg, " << dz << " m";
+      EXPECT_LE(er.rms, 0.6) << theta << " deg, " << dz << " m";
+      worst = std::max({worst, el.rms, er.rms});
+    }
+  std::printf("re-init worst RMS over the grid: %.3f px\n", worst);
+}
+
+TEST(Reinitialization, RejectsAFrameOfTheWrongSize) {
+  cv::Mat small(100, 100, CV_8U, cv::Scalar(0));
+  auto r = reinitialize(setupData(), fixture().scene.rig(), small, small);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("left frame is 100x100"), std::string::npos) << r.message();
+}
+
+TEST(InitializationFolder, RoundTripsAndReplacesAtomically) {
+  const fs::path dir = fs::temp_directory_path() / ("pm_init_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const fs::path target = dir / "door";
+  PanelTypeConfig cfg;
+  cfg.detection.similarity_min = 0.55;
+  ASSERT_TRUE(writeInitializationFolder(target.string(), setupData(), cfg).ok());
+  auto back = readInitializationFolder(target.string());
+  ASSERT_TRUE(back.ok()) << back.message();
+  const auto& a = setupData();
+  const auto& b = back->data;
+  ASSERT_EQ(b.mfCount(), a.mfCount());
+  for (int i = 0; i < a.mfCount(); ++i) {
+    EXPECT_EQ(a.mf_left[i], b.mf_left[i]);
+    EXPECT_EQ(a.mf_right[i], b.mf_right[i]);
+    EXPECT_EQ(cv::countNonZero(a.patches_left[i] != b.patches_left[i]), 0);
+    EXPECT_EQ(a.patch_rects_right[i], b.patch_rects_right[i]);
+  }
+  EXPECT_EQ((a.mf_3d - b.mf_3d).norm(), 0.0);
+  EXPECT_EQ(cv::countNonZero(a.init_left != b.init_left), 0);
+  EXPECT_DOUBLE_EQ(back->config.detection.similarity_min, 0.55);
+  // Replace: the new content wins and no temporary folder is left behind.
+  InitializationData d2 = a;
+  d2.panel_type = "door-v2";
+  ASSERT_TRUE(writeInitializationFolder(target.string(), d2, cfg).ok());
+  EXPECT_EQ(readInitializationFolder(target.string())->data.panel_type, "door-v2");
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) { (void)e; ++entries; }
+  EXPECT_EQ(entries, 1);
+  // Inconsistent data: refused, the stored folder is untouched.
+  InitializationData bad = a;
+  bad.mf_right.pop_back();
+  EXPECT_FALSE(writeInitializationFolder(target.string(), bad, cfg).ok());
+  EXPECT_EQ(readInitializationFolder(target.string())->data.panel_type, "door-v2");
+  // A damaged folder: the error names the file.
+  fs::remove(target / "patches" / "03_R.png");
+  auto damaged = readInitializationFolder(target.string());
+  ASSERT_FALSE(damaged.ok());
+  EXPECT_NE(damaged.message().find("03_R.png"), std::string::npos) << damaged.message();
+  fs::remove_all(dir);
+}
+
+TEST(PanelTypeConfig, OverridesGivenKeysAndRejectsUnknownOnes) {
+  auto c = panelTypeConfigFromJson(R"({"setup": {"stereo_lk": {"residual_max": 500}},
+                                       "detection": {"arrival_camera": "right"}})");
+  ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_DOUBLE_EQ(c->setup.stereo_lk.residual_max, 500.0);
+  EXPECT_EQ(c->setup.stereo_lk.pyramid_levels, 7);  // untouched default
+  EXPECT_EQ(c->detection.arrival_camera, View::Right);
+  auto round = panelTypeConfigFromJson(panelTypeConfigToJson(*c));
+  ASSERT_TRUE(round.ok());
+  EXPECT_DOUBLE_EQ(round->setup.stereo_lk.residual_max, 500.0);
+  auto bad = panelTypeConfigFromJson(R"({"setup": {"stereo_lk": {"residual": 1}}})", "door.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("door.json"), std::string::npos);
+  EXPECT_NE(bad.message().find("setup.stereo_lk.residual"), std::string::npos) << bad.message();
+  EXPECT_FALSE(panelTypeConfigFromJson(R"({"detection": {"arrival_camera": "top"}})").ok());
+}
+
+}  // namespace
+}  // namespace pm
