@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <cstdio>
 #include <cstring>
 
 namespace pm::db {
@@ -158,10 +159,25 @@ Expected<Database> Database::open(const std::string& path, OpenFlags flags) {
     case OpenFlags::ReadOnly: f |= SQLITE_OPEN_READONLY; break;
     case OpenFlags::ReadWrite: f |= SQLITE_OPEN_READWRITE; break;
     case OpenFlags::ReadWriteCreate: f |= SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE; break;
+    case OpenFlags::ReadOnlyImmutable: f |= SQLITE_OPEN_READONLY | SQLITE_OPEN_URI; break;
+  }
+  std::string name = path;
+  if (flags == OpenFlags::ReadOnlyImmutable) {
+    name = "file:";
+    for (char c : path) {
+      if (c == '%' || c == '?' || c == '#') {
+        char hex[4];
+        std::snprintf(hex, sizeof hex, "%%%02X", static_cast<unsigned char>(c));
+        name += hex;
+      } else {
+        name += c;
+      }
+    }
+    name += "?immutable=1";
   }
   Database d;
   d.path_ = path;
-  const int rc = sqlite3_open_v2(path.c_str(), &d.db_, f, nullptr);
+  const int rc = sqlite3_open_v2(name.c_str(), &d.db_, f, nullptr);
   if (rc != SQLITE_OK) {
     std::string msg = d.db_ ? sqlite3_errmsg(d.db_) : sqlite3_errstr(rc);
     return makeError(path + ": cannot open the database: " + msg);

@@ -78,7 +78,14 @@ class Statement {
   std::optional<Error> bind_error_;
 };
 
-enum class OpenFlags { ReadOnly, ReadWrite, ReadWriteCreate };
+enum class OpenFlags {
+  ReadOnly,
+  ReadWrite,
+  ReadWriteCreate,
+  // Read-only media (e.g. a read-only mount): SQLite cannot create the WAL's -shm file there,
+  // and since nobody can write the file either, it may be read without locks ("immutable").
+  ReadOnlyImmutable,
+};
 
 class Database {
  public:

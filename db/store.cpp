@@ -125,7 +125,16 @@ Expected<Store> Store::open(const std::string& dir, OpenMode mode, const StoreOp
     return makeError(path + ": the store is read-only (file, folder or disk not writable); "
                      "nothing was changed. Fix the permissions/mount or open it read-only");
   // The first read: SQLite reports damaged or foreign files here.
-  if (auto n = s.db_.queryInt("SELECT count(*) FROM sqlite_master"); !n) {
+  auto first = s.db_.queryInt("SELECT count(*) FROM sqlite_master");
+  if (!first && mode == OpenMode::ReadOnly && (s.db_.lastErrorCode() & 0xff) == SQLITE_CANTOPEN &&
+      ::access(s.dir_.c_str(), W_OK) != 0) {
+    // Read-only media: no -shm can be created, and no writer can exist either.
+    auto ro = Database::open(path, OpenFlags::ReadOnlyImmutable);
+    if (!ro) return ro.error();
+    s.db_ = std::move(*ro);
+    first = s.db_.queryInt("SELECT count(*) FROM sqlite_master");
+  }
+  if (auto& n = first; !n) {
     std::string m = n.message();
     if ((s.db_.lastErrorCode() & 0xff) == SQLITE_CANTOPEN)
       m += " (the store folder " + s.dir_ + " must be writable: WAL mode creates files next to the database)";

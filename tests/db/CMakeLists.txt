@@ -4,3 +4,7 @@ target_link_libraries(db_test_writer PRIVATE pm_db)
 panelmark_target_defaults(db_test_writer)
 
 panelmark_test(test_db_store SOURCES test_store.cpp LIBS pm_db LABELS db)
+panelmark_test(test_db_crash SOURCES test_crash.cpp LIBS pm_db LABELS db TIMEOUT 120)
+add_dependencies(test_db_crash db_test_writer)
+panelmark_test(test_db_faults SOURCES test_faults.cpp LIBS pm_db LABELS db TIMEOUT 120)
+add_dependencies(test_db_faults db_test_writer)

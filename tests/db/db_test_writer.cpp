@@ -1,5 +1,6 @@
 // Helper process of the store tests (not installed). Modes:
-//   record --store DIR --run ID --start N [--count C] [--batch B] [--interval-ms T] [--fsize-limit BYTES]
+//   record --store DIR --run ID --start N [--count C] [--batch B] [--interval-ms T] [--pace-us P]
+//          [--fsize-limit BYTES]
 //       appends synthetic frames N, N+1, ... through a RunRecorder; after each commit writes the
 //       committed indices to stdout, one per line (so a parent that kills it knows what is on
 //       disk). On a write error prints "ERROR <message>" and exits 3. --fsize-limit sets
@@ -12,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <thread>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -59,7 +61,9 @@ int record(std::map<std::string, std::string>& a) {
   }
   const int64_t start = std::atoll(a["start"].c_str());
   const int64_t count = a.count("count") ? std::atoll(a["count"].c_str()) : (int64_t(1) << 40);
+  const int pace_us = a.count("pace-us") ? std::atoi(a["pace-us"].c_str()) : 0;
   for (int64_t i = start; i < start + count; ++i) {
+    if (pace_us > 0) ::usleep(static_cast<useconds_t>(pace_us));
     pm::db::EventRecord e{.kind = "coarse_correction", .view = "L", .mf = i % 10, .detail = "{}"};
     if (auto s = (*rec)->add(pm::db::test::syntheticFrame(run, i), {e}); !s) {
       writeAll(1, "ERROR " + s.message() + "\n");
