@@ -4,7 +4,9 @@
 add_library(pm_engine STATIC)
 target_include_directories(pm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(pm_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(pm_engine PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads)
+find_package(nlohmann_json 3.10 REQUIRED)
+target_link_libraries(pm_engine PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(pm_engine PUBLIC PANELMARK_VERSION="${PROJECT_VERSION}")
 panelmark_target_defaults(pm_engine)
 # OpenCV and Eigen headers dominate compile time on two cores.

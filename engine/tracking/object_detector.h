@@ -17,6 +17,7 @@ namespace pm {
 
 struct CameraDetection {
   bool processed = false;         // false: not reached (the arrival camera was not full)
+  std::vector<double> thresholds; // the per-MF threshold each ratio was compared with
   int confidence = 0;             // C_confidence: number of MFs with ratio >= T_ratio
   std::vector<double> ratios;     // similarity per MF (1 = identical patch), empty if !processed
 };
@@ -47,6 +48,7 @@ class ObjectDetector {
     cv::Mat background;
     std::vector<cv::Rect> patch_rects;  // in image pixels, clipped to the image
     std::vector<cv::Mat> patches;       // CV_8U 0/1, the rect's size
+    std::vector<double> thresholds;     // per-MF similarity threshold (DetectionOptions)
     cv::Rect mf_roi;                    // union of the patch rects
   };
   CameraModel cams_[2];

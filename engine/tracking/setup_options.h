@@ -15,7 +15,7 @@ struct MfRefinementOptions {
   int window_px = 9;            // a corner refines an MF when inside its 9x9 window (4.2.1)
   int block_size = 3;           // Shi-Tomasi covariation block (OpenCV default, [21])
   int max_corners = 500;        // upper bound for the ROI's corner list (enough for 6-12 MFs)
-  int subpix_half_window = 2;   // cv::cornerSubPix half window: 5x5, inside the 9x9 window
+  int subpix_half_window = 4;   // cv::cornerSubPix half window: 9x9, the MF window of 4.2.1
   int subpix_max_iterations = 40;
   double subpix_epsilon = 0.01;  // px
 };
@@ -50,6 +50,10 @@ struct SignaturePatchOptions {
   // Where max|I - B| is taken. The thesis takes it over the whole difference image; "mf_roi"
   // (false here) would make it insensitive to occluders far from the panel.
   bool max_over_mf_roi = false;
+  // Floor of the binarization threshold in grey levels (our addition): with no part in view the
+  // maximum difference is noise, and 0.15 of it would mark half the noise pixels as "occupied".
+  // 10 = 3.5 sigma of the difference of two sigma-2 noisy frames.
+  double min_threshold_grey = 10.0;
 };
 
 struct SetupOptions {
@@ -65,6 +69,13 @@ struct DetectionOptions {
   double similarity_min = 0.5;     // T_ratio: MF counts when 1 - d_H / A_patch >= 0.5 (4.2.4)
   View arrival_camera = View::Left;  // processed first; the other view only once it is full (4.2.4)
   int required_mfs = -1;           // confidence needed per camera; -1 = N_MF (4.2.4)
+  // Per-MF threshold (our addition): T_ratio = 0.5 localizes a patch split by one straight edge
+  // to +-10.5 px (21 px x 10.5 px = half the area), but a corner-quadrant or uniform patch
+  // reaches 0.5 much farther away, so detection fired early. Each MF's threshold is therefore
+  // raised to the similarity its own init patch keeps when the init mask is displaced by this
+  // tolerance in x or y (never below T_ratio, never above the cap). 0 = the thesis' fixed T_ratio.
+  double localization_tolerance_px = 10.0;  // issue 5: "every MF within 10 px"
+  double max_similarity_threshold = 0.95;   // leaves room for ~5% noise-flipped pixels
 };
 
 struct ReinitializationOptions {
@@ -78,8 +89,13 @@ struct ReinitializationOptions {
   bool coarse_alignment = true;
   double alignment_inlier_px = 3.0;  // RANSAC reprojection threshold: a few px of LK error
   int alignment_min_inliers = 4;     // a homography needs 4 points; fewer -> affine, then none
+  int alignment_iterations = 2;      // fit -> warp -> LK, repeated: the 2nd fit uses better matches
+  int alignment_margin_px = 40;      // warped region = MFs' box grown by this (LK pyramid context)
   LkOptions refine_lk{.pyramid_levels = 3, .window_px = 7};  // second pass, small residual motion
   CoarseGateOptions gate;            // same thresholds as 5.4.3.1 (5.4.3.2)
+  // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
+  // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.
+  LkOptions stereo_lk;
   MfRefinementOptions refinement;    // Shi-Tomasi in the MFs' patches (4.2.2)
   int sampson_iterations = 2;        // 5.4.3.2
 };

@@ -1,8 +1,8 @@
 #pragma once
 // A synthetic station for the set-up / detection / re-initialization tests, independent of the
 // station simulator: a flat door-like panel (1.0 x 0.7 m, grey 110) with a darker window frame
-// (95) around a see-through window opening and a darker handle (90), in front of a smooth
-// backdrop (50-80 grey levels), seen by the default SSPME rig (with its distortion) at 3.1 m.
+// (88) around a see-through window opening and a darker handle (90), in front of a smooth
+// backdrop (40-60 grey levels), seen by the default SSPME rig (with its distortion) at 3.1 m.
 // Rendering: exact ray-plane intersection per pixel into a 1 mm texture drawn at 4x and reduced
 // (anti-aliased edges), 0.7 px blur, sigma-2 noise. The 10 MFs are polygon corners: 4 outer and
 // 4 inner window-frame corners and 2 handle corners; truth is their exact projection.
@@ -30,9 +30,9 @@ class SetupScene {
   explicit SetupScene(unsigned seed = 11) : rng_(seed) {
     rig_ = defaultSspmeRig();
     makeTexture();
-    cv::Mat coarse(30, 40, CV_32F);
+    cv::Mat coarse(6, 8, CV_32F);  // a smooth wall: no corners of its own
     cv::RNG r(seed);
-    r.fill(coarse, cv::RNG::UNIFORM, 50, 80);
+    r.fill(coarse, cv::RNG::UNIFORM, 40, 60);
     cv::resize(coarse, backdrop_, cv::Size(rig_.left.width, rig_.left.height), 0, 0, cv::INTER_CUBIC);
     for (int v = 0; v < 2; ++v) {
       const PinholeCamera& cam = v == 0 ? rig_.left : rig_.right;
@@ -44,6 +44,9 @@ class SetupScene {
         }
     }
   }
+
+  double noise_sigma = 2.0;  // grey levels
+  double blur_sigma = 0.7;   // px
 
   const StereoRig& rig() const { return rig_; }
   int mfCount() const { return static_cast<int>(mf_model_.size()); }
@@ -82,18 +85,23 @@ class SetupScene {
   void makeTexture() {
     const int s = 4;
     cv::Mat big(700 * s, 1000 * s, CV_32F, cv::Scalar(110));
-    auto poly = [&](std::vector<cv::Point> pts, float grey) {
+    cv::Mat alpha(700 * s, 1000 * s, CV_32F, cv::Scalar(1));
+    auto poly = [&](cv::Mat& m, std::vector<cv::Point> pts, float v) {
       for (auto& p : pts) p *= s;
-      cv::fillConvexPoly(big, pts, cv::Scalar(grey), cv::LINE_8);
+      cv::fillConvexPoly(m, pts, cv::Scalar(v), cv::LINE_8);
     };
     const std::vector<cv::Point> outer{{220, 100}, {780, 100}, {840, 360}, {160, 360}};
     const std::vector<cv::Point> inner{{265, 140}, {735, 140}, {785, 320}, {215, 320}};
     const std::vector<cv::Point> handle{{600, 470}, {720, 470}, {720, 510}, {600, 510}};
-    poly(outer, 95);
-    poly(inner, -1000);  // see-through: the backdrop shows (negative = transparent)
-    poly(handle, 90);
+    poly(big, outer, 88);
+    poly(alpha, inner, 0);  // see-through window opening: the backdrop shows
+    poly(big, handle, 90);
     cv::resize(big, texture_, cv::Size(1000, 700), 0, 0, cv::INTER_AREA);
-    // Texels are 1 mm = ~0.37 image px at 3.1 m: no extra blur needed beyond the camera's.
+    cv::resize(alpha, alpha_, cv::Size(1000, 700), 0, 0, cv::INTER_AREA);
+    // Texels are 1 mm = ~0.37 image px at 3.1 m and are point-sampled by the remap; a blur of
+    // 0.8 texel (= sigma of a 1-px box, 0.29 px) stands in for the pixel's area integration.
+    cv::GaussianBlur(texture_, texture_, cv::Size(0, 0), 0.8);
+    cv::GaussianBlur(alpha_, alpha_, cv::Size(0, 0), 0.8);
     auto add = [&](const std::vector<cv::Point>& pts, int count) {
       for (int i = 0; i < count; ++i)
         mf_model_.push_back(Vec3(pts[i].x * 1e-3 - 0.5, pts[i].y * 1e-3 - 0.35, 0.0));
@@ -118,32 +126,18 @@ class SetupScene {
         mapx.at<float>(y, x) = static_cast<float>((m.x() + 0.5) * 1e3 - 0.5);
         mapy.at<float>(y, x) = static_cast<float>((m.y() + 0.35) * 1e3 - 0.5);
       }
-    cv::Mat panel;
-    // Outside the texture: -2000 = no panel. Transparent texels are strongly negative.
-    cv::remap(texture_, panel, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(-2000));
-    cv::Mat img = backdrop_.clone();
-    // Partial coverage at the window opening's edge: blend by the interpolated opacity.
-    for (int y = 0; y < img.rows; ++y)
-      for (int x = 0; x < img.cols; ++x) {
-        const float p = panel.at<float>(y, x);
-        if (p <= -1999.0f) continue;
-        img.at<float>(y, x) = p >= 0 ? p : blendHole(p, img.at<float>(y, x));
-      }
+    cv::Mat panel, a;
+    cv::remap(texture_, panel, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::remap(alpha_, a, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::Mat img = panel.mul(a) + backdrop_.mul(1.0 - a);
     return finish(img);
   }
 
-  // A texel mix of panel grey g and transparent (-1000) has value a*g + (1-a)*(-1000).
-  static float blendHole(float p, float backdrop) {
-    const float g = 95.0f;  // the frame around the opening
-    const float a = std::clamp((p + 1000.0f) / (g + 1000.0f), 0.0f, 1.0f);
-    return a * g + (1 - a) * backdrop;
-  }
-
   cv::Mat finish(cv::Mat img) {
-    cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);
+    if (blur_sigma > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur_sigma);
     cv::Mat noise(img.size(), CV_32F);
     cv::theRNG().state = rng_();
-    cv::randn(noise, 0.0, 2.0);
+    cv::randn(noise, 0.0, noise_sigma);
     img += noise;
     cv::Mat out;
     img.convertTo(out, CV_8U);
@@ -152,7 +146,7 @@ class SetupScene {
 
   std::mt19937 rng_;
   StereoRig rig_;
-  cv::Mat texture_, backdrop_;
+  cv::Mat texture_, alpha_, backdrop_;
   cv::Mat rays_[2];
   std::vector<Vec3> mf_model_;
 };

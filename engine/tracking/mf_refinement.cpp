@@ -1,0 +1,61 @@
+#include "engine/tracking/mf_refinement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+namespace pm {
+
+cv::Rect mfRoi(const std::vector<Vec2>& points, int reserve, cv::Size image) {
+  if (points.empty()) return {};
+  double min_x = std::numeric_limits<double>::max(), min_y = min_x;
+  double max_x = std::numeric_limits<double>::lowest(), max_y = max_x;
+  for (const auto& p : points) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
+    min_x = std::min(min_x, p.x()); max_x = std::max(max_x, p.x());
+    min_y = std::min(min_y, p.y()); max_y = std::max(max_y, p.y());
+  }
+  if (min_x > max_x) return {};
+  const int x0 = static_cast<int>(std::floor(min_x)) - reserve;
+  const int y0 = static_cast<int>(std::floor(min_y)) - reserve;
+  const int x1 = static_cast<int>(std::ceil(max_x)) + reserve + 1;
+  const int y1 = static_cast<int>(std::ceil(max_y)) + reserve + 1;
+  return cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)) & cv::Rect(0, 0, image.width, image.height);
+}
+
+RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
+                     const MfRefinementOptions& o) {
+  RefinedMfs out{approx, std::vector<bool>(approx.size(), false)};
+  const cv::Rect roi = mfRoi(approx, o.roi_reserve_px, grey.size());
+  // cornerSubPix needs its window (plus one pixel) inside the image it works on.
+  if (roi.width < 2 * o.subpix_half_window + 3 || roi.height < 2 * o.subpix_half_window + 3)
+    return out;
+  const cv::Mat sub = grey(roi);
+  std::vector<cv::Point2f> corners;
+  cv::goodFeaturesToTrack(sub, corners, o.max_corners, o.quality_level, o.min_distance_px,
+                          cv::noArray(), o.block_size, false);
+  if (corners.empty()) return out;
+  cv::cornerSubPix(sub, corners, cv::Size(o.subpix_half_window, o.subpix_half_window),
+                   cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                    o.subpix_max_iterations, o.subpix_epsilon));
+  const double half = o.window_px / 2.0;  // 9x9 window: |dx|, |dy| <= 4.5
+  for (size_t i = 0; i < approx.size(); ++i) {
+    double best = std::numeric_limits<double>::max();
+    for (const auto& c : corners) {
+      const double dx = c.x + roi.x - approx[i].x(), dy = c.y + roi.y - approx[i].y();
+      if (std::abs(dx) > half || std::abs(dy) > half) continue;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 < best) {
+        best = d2;
+        out.points[i] = Vec2(c.x + roi.x, c.y + roi.y);
+        out.refined[i] = true;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace pm

@@ -1,0 +1,28 @@
+#pragma once
+// Refinement of approximate MF positions by Shi-Tomasi corners (thesis 4.2.1): the corner
+// detector runs once on a ROI around all MFs (bounding box grown by the reserve r, clipped to
+// the image), corners are refined to sub-pixel accuracy, and each MF takes the corner nearest
+// to it inside its 9x9 window. An MF without a corner in its window keeps its position.
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/geometry/types.h"
+#include "engine/tracking/setup_options.h"
+
+namespace pm {
+
+// Bounding box of the points grown by `reserve` px on every side and clipped to the image.
+cv::Rect mfRoi(const std::vector<Vec2>& points, int reserve, cv::Size image);
+
+struct RefinedMfs {
+  std::vector<Vec2> points;   // refined (or unchanged) positions, image pixels
+  std::vector<bool> refined;  // a corner was found in the MF's window
+};
+
+// `grey` is CV_8UC1. Positions outside the image stay unrefined.
+RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
+                     const MfRefinementOptions& options);
+
+}  // namespace pm

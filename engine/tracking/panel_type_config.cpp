@@ -1,0 +1,89 @@
+#include "engine/tracking/panel_type_config.h"
+
+#include <nlohmann/json.hpp>
+
+namespace pm {
+
+void to_json(nlohmann::json& j, const View& v) { j = viewName(v); }
+void from_json(const nlohmann::json& j, View& v) {
+  const auto s = j.get<std::string>();
+  if (s == "left") v = View::Left;
+  else if (s == "right") v = View::Right;
+  else throw nlohmann::json::other_error::create(501, "view must be \"left\" or \"right\", not \"" + s + "\"", &j);
+}
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_level, min_distance_px,
+                                                roi_reserve_px, window_px, block_size, max_corners,
+                                                subpix_half_window, subpix_max_iterations, subpix_epsilon)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,
+                                                max_iterations, epsilon)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_px, relative_tol_px,
+                                                flow_tol_px, accept_radius_px)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SignaturePatchOptions, patch_px, bdiff_ratio,
+                                                max_over_mf_roi, min_threshold_grey)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
+                                                sampson_iterations)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similarity_min,
+                                                arrival_camera, required_mfs)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registration_lk,
+                                                coarse_alignment, alignment_inlier_px,
+                                                alignment_min_inliers, alignment_iterations,
+                                                alignment_margin_px, refine_lk, gate, stereo_lk,
+                                                refinement, sampson_iterations)
+
+namespace {
+
+// Every key of `given` must exist in `defaults` (same nesting); returns the first unknown one.
+std::string unknownKey(const nlohmann::json& given, const nlohmann::json& defaults,
+                       const std::string& prefix) {
+  if (!given.is_object() || !defaults.is_object()) return {};
+  for (auto it = given.begin(); it != given.end(); ++it) {
+    const std::string path = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (!defaults.contains(it.key())) return path;
+    if (auto u = unknownKey(it.value(), defaults[it.key()], path); !u.empty()) return u;
+  }
+  return {};
+}
+
+nlohmann::json toJson(const PanelTypeConfig& c) {
+  nlohmann::json tracking = nlohmann::json::parse(c.tracking_json, nullptr, false);
+  if (tracking.is_discarded()) tracking = nlohmann::json::object();
+  return {{"setup", c.setup}, {"detection", c.detection},
+          {"reinitialization", c.reinitialization}, {"tracking", tracking}};
+}
+
+}  // namespace
+
+std::string panelTypeConfigToJson(const PanelTypeConfig& config, int indent) {
+  return toJson(config).dump(indent);
+}
+
+Expected<PanelTypeConfig> panelTypeConfigFromJson(const std::string& text, const std::string& source) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded()) return makeError(source + ": not valid JSON");
+  if (!j.is_object()) return makeError(source + ": expected a JSON object");
+  PanelTypeConfig c;
+  nlohmann::json defaults = toJson(c);
+  defaults["tracking"] = nullptr;  // tracking keys are checked by the tracking side
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!defaults.contains(it.key())) return makeError(source + ": unknown key '" + it.key() + "'");
+  for (const char* section : {"setup", "detection", "reinitialization"})
+    if (j.contains(section))
+      if (auto u = unknownKey(j[section], defaults[section], section); !u.empty())
+        return makeError(source + ": unknown key '" + u + "'");
+  try {
+    if (j.contains("setup")) c.setup = j["setup"].get<SetupOptions>();
+    if (j.contains("detection")) c.detection = j["detection"].get<DetectionOptions>();
+    if (j.contains("reinitialization"))
+      c.reinitialization = j["reinitialization"].get<ReinitializationOptions>();
+    if (j.contains("tracking")) {
+      if (!j["tracking"].is_object()) return makeError(source + ": 'tracking' must be an object");
+      c.tracking_json = j["tracking"].dump();
+    }
+  } catch (const nlohmann::json::exception& e) {
+    return makeError(source + ": " + e.what());
+  }
+  return c;
+}
+
+}  // namespace pm

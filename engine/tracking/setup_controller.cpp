@@ -1,0 +1,94 @@
+#include "engine/tracking/setup_controller.h"
+
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "engine/tracking/mf_refinement.h"
+#include "engine/tracking/signature_patch.h"
+#include "engine/tracking/stereo_initialization.h"
+#include "engine/tracking/topology_buffers.h"
+
+namespace pm {
+namespace {
+
+Expected<cv::Mat> greyFrame(const cv::Mat& m, const char* name, const PinholeCamera& cam) {
+  if (m.empty()) return makeError(std::string("set-up: the ") + name + " frame is empty");
+  if (m.cols != cam.width || m.rows != cam.height) {
+    std::ostringstream s;
+    s << "set-up: the " << name << " frame is " << m.cols << "x" << m.rows
+      << " but the calibration expects " << cam.width << "x" << cam.height;
+    return makeError(s.str());
+  }
+  if (m.depth() != CV_8U || (m.channels() != 1 && m.channels() != 3))
+    return makeError(std::string("set-up: the ") + name + " frame is not 8-bit grey or BGR");
+  cv::Mat g;
+  if (m.channels() == 3) cv::cvtColor(m, g, cv::COLOR_BGR2GRAY);
+  else g = m;
+  return g;
+}
+
+}  // namespace
+
+Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const SetupOptions& o) {
+  if (in.clicks.size() < 3)
+    return makeError("set-up: " + std::to_string(in.clicks.size()) +
+                     " MF clicks given; at least 3 are needed (the thesis uses 6-12)");
+  auto il = greyFrame(in.init_left, "initialization left", rig.left);
+  if (!il) return il.error();
+  auto ir = greyFrame(in.init_right, "initialization right", rig.right);
+  if (!ir) return ir.error();
+  auto bl = greyFrame(in.background_left, "background left", rig.left);
+  if (!bl) return bl.error();
+  auto br = greyFrame(in.background_right, "background right", rig.right);
+  if (!br) return br.error();
+  for (size_t i = 0; i < in.clicks.size(); ++i)
+    if (!rig.left.contains(in.clicks[i])) {
+      std::ostringstream s;
+      s << "set-up: click " << i << " (" << in.clicks[i].x() << ", " << in.clicks[i].y()
+        << ") is outside the " << rig.left.width << "x" << rig.left.height << " left image";
+      return makeError(s.str());
+    }
+
+  SetupReport rep;
+  // 4.2.1: refine the clicks in CamL.
+  const RefinedMfs left = refineMfs(*il, in.clicks, o.refinement);
+  rep.refined_left = left.refined;
+  for (size_t i = 0; i < left.refined.size(); ++i)
+    if (!left.refined[i])
+      rep.events.push_back({"not_refined", View::Left, static_cast<int>(i),
+                            "no Shi-Tomasi corner in the 9x9 window; the click is kept"});
+  // 4.2.1 / 5.4.3.1: CamR correspondences.
+  auto stereo = matchStereoMfs(*il, *ir, left.points, o.stereo_lk, o.gate, o.refinement, &rep.events);
+  if (!stereo) return makeError("set-up: " + stereo.message());
+  rep.refined_right = stereo->refined;
+  // 5.4.3.1: Sampson, twice; triangulation.
+  auto corrected = correctAndTriangulate(rig, left.points, stereo->right, o.sampson_iterations);
+  if (!corrected) return makeError("set-up: " + corrected.message());
+  rep.max_epipolar_before_px = corrected->max_epipolar_before_px;
+
+  InitializationData& d = rep.data;
+  d.panel_type = in.panel_type;
+  d.init_left = il->clone();
+  d.init_right = ir->clone();
+  d.background_left = bl->clone();
+  d.background_right = br->clone();
+  d.mf_left = corrected->left;
+  d.mf_right = corrected->right;
+  d.mf_3d = corrected->xyz;
+  // 4.2.4: signatures; 4.2.3: buffers.
+  auto pl = makeSignaturePatches(d.init_left, d.background_left, d.mf_left, o.patch);
+  auto pr = makeSignaturePatches(d.init_right, d.background_right, d.mf_right, o.patch);
+  for (size_t i = 0; i < d.mf_right.size(); ++i)
+    if (pr.rects[i].area() == 0)
+      return makeError("set-up: MF " + std::to_string(i) + " falls outside the right image");
+  d.patches_left = std::move(pl.patches);
+  d.patch_rects_left = std::move(pl.rects);
+  d.patches_right = std::move(pr.patches);
+  d.patch_rects_right = std::move(pr.rects);
+  d.topology_left = makeTopologyBuffers(d.mf_left);
+  d.topology_right = makeTopologyBuffers(d.mf_right);
+  return rep;
+}
+
+}  // namespace pm

@@ -1,0 +1,72 @@
+#include "engine/tracking/stereo_initialization.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "engine/geometry/epipolar.h"
+#include "engine/geometry/triangulation.h"
+#include "engine/tracking/coarse_gate.h"
+#include "engine/tracking/lk_registration.h"
+#include "engine/tracking/mf_refinement.h"
+
+namespace pm {
+
+Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat& right,
+                                              const std::vector<Vec2>& mf_left, const LkOptions& lk,
+                                              const CoarseGateOptions& gate,
+                                              const MfRefinementOptions& refinement,
+                                              std::vector<SupervisionEvent>* events) {
+  const LkMatches m = trackLk(left, right, mf_left, lk);
+  for (size_t i = 0; i < mf_left.size(); ++i)
+    if (!m.valid[i] && events) {
+      std::ostringstream s;
+      s << "LK residual " << m.residual[i] << " (gate " << lk.residual_max << ")";
+      events->push_back({"lk_rejected", View::Right, static_cast<int>(i), s.str()});
+    }
+  // CamL's buffers are the reference topology; the flow is the disparity (5.4.3.1).
+  const GateResult g = coarseGate(mf_left, mf_left, m.points, m.valid, gate, View::Right, events);
+  StereoCorrespondence out;
+  out.lk_valid = m.valid;
+  out.winner_found = g.winner_found;
+  if (!g.winner_found) {
+    std::ostringstream missing;
+    for (size_t i = 0; i < mf_left.size(); ++i)
+      if (!m.valid[i]) missing << (missing.tellp() > 0 ? ", " : "") << i;
+    if (missing.tellp() > 0)
+      return makeError("stereo initialization: no winning MF pair in CamR and no valid LK match "
+                       "for MF(s) " + missing.str());
+  }
+  // Shi-Tomasi refinement in CamR, on the ROI of the gated matches (5.4.3.1).
+  const RefinedMfs r = refineMfs(right, g.points, refinement);
+  out.right = r.points;
+  out.refined = r.refined;
+  if (events)
+    for (size_t i = 0; i < r.refined.size(); ++i)
+      if (!r.refined[i]) events->push_back({"not_refined", View::Right, static_cast<int>(i),
+                                            "no Shi-Tomasi corner in the 9x9 window"});
+  return out;
+}
+
+Expected<CorrectedStereoMfs> correctAndTriangulate(const StereoRig& rig, const std::vector<Vec2>& left,
+                                                   const std::vector<Vec2>& right, int iterations) {
+  const Mat3 F = rig.fundamental();
+  const Mat3 KLi = rig.left.K.inverse(), KRi = rig.right.K.inverse();
+  CorrectedStereoMfs out;
+  out.xyz.resize(3, static_cast<Eigen::Index>(left.size()));
+  for (size_t i = 0; i < left.size(); ++i) {
+    Vec2 l = rig.left.undistort(left[i]), r = rig.right.undistort(right[i]);
+    const auto before = epipolarDistances(F, l, r);
+    out.max_epipolar_before_px = std::max({out.max_epipolar_before_px, before.left_px, before.right_px});
+    sampsonCorrect(F, l, r, iterations);
+    const auto after = epipolarDistances(F, l, r);
+    out.max_epipolar_after_px = std::max({out.max_epipolar_after_px, after.left_px, after.right_px});
+    auto X = triangulateLinear(rig, l, r);
+    if (!X) return makeError("MF " + std::to_string(i) + ": " + X.message());
+    out.xyz.col(static_cast<Eigen::Index>(i)) = *X;
+    out.left.push_back(rig.left.project(KLi * l.homogeneous()));
+    out.right.push_back(rig.right.project(KRi * r.homogeneous()));
+  }
+  return out;
+}
+
+}  // namespace pm

@@ -1,0 +1,45 @@
+#pragma once
+// Stereo correspondence of the MFs at initialization (thesis 4.2.1, 5.4.3.1): pyramidal LK from
+// CamL's refined MFs into CamR (7 levels, 7x7, residual gate), the coarse validation gate with
+// CamL's topology buffers (winning pair, correction, replenishment), then Shi-Tomasi refinement
+// in CamR; and the fine-level step shared with re-initialization: Sampson's correction on ideal
+// pixels, linear triangulation, corrected points mapped back to image pixels.
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/core/expected.h"
+#include "engine/geometry/stereo_rig.h"
+#include "engine/tracking/events.h"
+#include "engine/tracking/setup_options.h"
+
+namespace pm {
+
+struct StereoCorrespondence {
+  std::vector<Vec2> right;     // image pixels, one per CamL MF
+  std::vector<bool> lk_valid;  // LK found it and passed the residual gate
+  std::vector<bool> refined;   // a Shi-Tomasi corner was found in its 9x9 window
+  bool winner_found = false;
+};
+
+// Fails when no winning pair exists AND some MF has no valid LK match (nothing to replenish from).
+Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat& right,
+                                              const std::vector<Vec2>& mf_left,
+                                              const LkOptions& lk, const CoarseGateOptions& gate,
+                                              const MfRefinementOptions& refinement,
+                                              std::vector<SupervisionEvent>* events);
+
+struct CorrectedStereoMfs {
+  std::vector<Vec2> left, right;  // Sampson-corrected, back in image pixels
+  Points3 xyz;                    // CamR, metres
+  double max_epipolar_before_px = 0.0;  // max of the two epipolar distances, ideal pixels
+  double max_epipolar_after_px = 0.0;
+};
+
+// Fails when a point cannot be triangulated (e.g. behind a camera); names the MF.
+Expected<CorrectedStereoMfs> correctAndTriangulate(const StereoRig& rig,
+                                                   const std::vector<Vec2>& left,
+                                                   const std::vector<Vec2>& right, int iterations);
+
+}  // namespace pm
