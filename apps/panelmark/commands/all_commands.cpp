@@ -6,6 +6,12 @@ std::vector<Command> allCommands() {
   return {
       makeRigCommand(),
       makeDemoCommand(),
+      makeSimCommand(),
+      makeDbCommand(),
+      makeTrackCommand(),
+      makeEvalCommand(),
+      makeSetupCommand(),
+      makeDetectorsCommand(),
   };
 }
 
