@@ -7,12 +7,7 @@ namespace pm::cli {
 
 Command makeRigCommand();
 Command makeDemoCommand();
-Command makeSimCommand();
 Command makeDbCommand();
-Command makeTrackCommand();
-Command makeEvalCommand();
-Command makeSetupCommand();
-Command makeDetectorsCommand();
 
 // All top-level subcommands, in the order --help lists them.
 std::vector<Command> allCommands();
