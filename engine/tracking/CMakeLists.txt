@@ -22,4 +22,7 @@ target_sources(pm_engine PRIVATE
   fine_supervisor.cpp
   motion_estimator.cpp
   tracking_controller.cpp
+  track_result.cpp
+  evaluation.cpp
+  track_pipeline.cpp
 )

@@ -7,6 +7,8 @@ std::vector<Command> allCommands() {
       makeRigCommand(),
       makeDemoCommand(),
       makeDbCommand(),
+      makeTrackCommand(),
+      makeEvalCommand(),
   };
 }
 

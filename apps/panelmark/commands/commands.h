@@ -8,6 +8,8 @@ namespace pm::cli {
 Command makeRigCommand();
 Command makeDemoCommand();
 Command makeDbCommand();
+Command makeTrackCommand();
+Command makeEvalCommand();
 
 // All top-level subcommands, in the order --help lists them.
 std::vector<Command> allCommands();

@@ -1,0 +1,218 @@
+// Coarse and fine supervision and VNC on controlled inputs (thesis 5.4.1, 5.4.2.2).
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+#include "engine/geometry/epipolar.h"
+#include "engine/tracking/coarse_supervisor.h"
+#include "engine/tracking/fine_supervisor.h"
+#include "engine/tracking/stereo_measurement.h"
+#include "engine/tracking/vnc_matcher.h"
+#include "synthetic_scene.h"
+
+namespace pm {
+namespace {
+
+std::vector<Vec2> grid() {
+  return {{100, 100}, {220, 105}, {330, 98}, {110, 230}, {240, 240}, {350, 220}, {160, 330}};
+}
+
+std::vector<Vec2> moved(const std::vector<Vec2>& p, const Vec2& d) {
+  std::vector<Vec2> out = p;
+  for (auto& v : out) v += d;
+  return out;
+}
+
+CoarseViewInput input(const std::vector<Vec2>& prev, const std::vector<Vec2>& tracked,
+                      const TopologyBuffers& t) {
+  CoarseViewInput in;
+  in.previous = prev;
+  in.tracked = tracked;
+  in.ok.assign(prev.size(), true);
+  in.topology = &t;
+  return in;
+}
+
+TEST(CoarseSupervision, CorrectsWrongFlowsAndReplenishesLostMfs) {
+  const auto prev = grid();
+  const TopologyBuffers T = buildTopologyBuffers(prev);
+  const Vec2 flow(6.3, -1.2);
+  auto tracked = moved(prev, flow);
+  tracked[2] += Vec2(9, 4);   // dragged by an occluder
+  tracked[5] += Vec2(-3, 0);  // beyond the 2 px flow tolerance
+  CoarseViewInput L = input(prev, tracked, T), R = input(prev, moved(prev, flow), T);
+  L.ok[4] = false;            // lost by LK (residual gate)
+  const CoarseOutcome out = superviseCoarse(L, R, CoarseSupervisionOptions{});
+  const CoarseViewOutcome& l = out.view[0];
+  ASSERT_TRUE(l.has_winner);
+  EXPECT_EQ(l.corrected, 2);
+  EXPECT_EQ(l.replenished, 1);
+  for (size_t i = 0; i < prev.size(); ++i)
+    EXPECT_LT((l.positions[i] - (prev[i] + flow)).norm(), 1e-9) << "MF " << i;
+  EXPECT_FALSE(l.measured[2]);
+  EXPECT_FALSE(l.measured[4]);
+  EXPECT_TRUE(l.measured[0]);
+  int corrected_events = 0;
+  for (const auto& e : out.events)
+    if (e.kind == "coarse_corrected" && e.view == View::Left) ++corrected_events;
+  EXPECT_EQ(corrected_events, 2);
+}
+
+TEST(CoarseSupervision, KeepsSmallDisagreementsWithinTwoPixels) {
+  const auto prev = grid();
+  const TopologyBuffers T = buildTopologyBuffers(prev);
+  auto tracked = moved(prev, Vec2(4, 0));
+  tracked[3] += Vec2(1.5, -1.5);  // inside +-2 px: LK's result stands
+  CoarseViewInput L = input(prev, tracked, T), R = input(prev, moved(prev, Vec2(4, 0)), T);
+  const CoarseOutcome out = superviseCoarse(L, R, {});
+  EXPECT_EQ(out.view[0].corrected, 0);
+  EXPECT_EQ(out.view[0].positions[3], tracked[3]);
+}
+
+TEST(CoarseSupervision, CarriesTheWinnersFlowToTheOtherView) {
+  const auto prev = grid();
+  const TopologyBuffers T = buildTopologyBuffers(prev);
+  const Vec2 flow(5, 1);
+  // Left: every flow disagrees with every other (no pair passes test 3).
+  std::vector<Vec2> chaos = prev;
+  for (size_t i = 0; i < chaos.size(); ++i) chaos[i] += Vec2(10.0 * double(i), -7.0 * double(i % 3));
+  CoarseViewInput L = input(prev, chaos, T), R = input(prev, moved(prev, flow), T);
+  const CoarseOutcome out = superviseCoarse(L, R, {});
+  EXPECT_FALSE(out.view[0].has_winner);
+  EXPECT_TRUE(out.view[0].cross_view);
+  EXPECT_TRUE(out.view[1].has_winner);
+  for (size_t i = 1; i < prev.size(); ++i)
+    EXPECT_LT((out.view[0].positions[i] - (prev[i] + flow)).norm(), 1e-9) << "MF " << i;
+}
+
+TEST(CoarseSupervision, FallsBackToThePreviousMotionWithoutAnyWinner) {
+  const auto prev = grid();
+  const TopologyBuffers T = buildTopologyBuffers(prev);
+  CoarseViewInput L = input(prev, prev, T), R = input(prev, prev, T);
+  L.ok.assign(prev.size(), false);
+  R.ok.assign(prev.size(), false);
+  L.predicted = moved(prev, Vec2(3, 0));
+  R.predicted = moved(prev, Vec2(2.5, 0));
+  const CoarseOutcome out = superviseCoarse(L, R, {});
+  EXPECT_TRUE(out.view[0].previous_motion);
+  EXPECT_TRUE(out.view[1].previous_motion);
+  EXPECT_EQ(out.view[0].positions, L.predicted);
+  EXPECT_EQ(out.view[1].positions, R.predicted);
+}
+
+// The thesis's first-found rule against most-support: a pair dragged together by an occluder
+// passes the three tests; with most_support the majority's pair wins.
+TEST(CoarseSupervision, MostSupportPrefersTheMajorityOverAnOccludedPair) {
+  const auto prev = grid();
+  const TopologyBuffers T = buildTopologyBuffers(prev);
+  auto tracked = moved(prev, Vec2(4, 0));
+  tracked[0] += Vec2(20, 0);  // MFs 0 and 1 ride on the occluder together
+  tracked[1] += Vec2(20, 0);
+  CoarseViewInput L = input(prev, tracked, T), R = input(prev, moved(prev, Vec2(4, 0)), T);
+  CoarseSupervisionOptions first;
+  first.most_support = false;
+  EXPECT_EQ(superviseCoarse(L, R, first).view[0].winner_i, 0);  // the thesis's rule is fooled
+  const CoarseOutcome out = superviseCoarse(L, R, {});
+  EXPECT_NE(out.view[0].winner_i, 0);
+  EXPECT_LT((out.view[0].positions[0] - (prev[0] + Vec2(4, 0))).norm(), 1e-9);
+}
+
+Points3 cloud() {
+  Points3 p(3, 8);
+  p << -0.3, 0.1, 0.35, -0.25, 0.05, 0.3, -0.1, 0.2,  //
+      -0.2, -0.22, -0.15, 0.1, 0.12, 0.15, 0.25, -0.05,  //
+      3.1, 3.12, 3.08, 3.15, 3.1, 3.05, 3.11, 3.09;
+  return p;
+}
+
+FineReference reference(const Points3& c) {
+  auto r = makeFineReference(c, cv::Mat(), cv::Mat(), {}, {});
+  EXPECT_TRUE(r.ok());
+  return *r;
+}
+
+TEST(FineSupervision, ResidualsVanishUnderRigidMotionAndFlagADisplacedMf) {
+  const Points3 ref = cloud();
+  const FineReference R = reference(ref);
+  RigidTransform m;
+  m.R = Eigen::AngleAxisd(0.2, Vec3(0.1, 1, 0.05).normalized()).toRotationMatrix();
+  m.t = Vec3(0.25, -0.02, 0.1);
+  Points3 cur = m.applyAll(ref);
+  auto r0 = displacementResiduals(R, cur);
+  ASSERT_TRUE(r0.ok());
+  for (double v : *r0) EXPECT_LT(v, 1e-9);
+  cur(2, 3) += 0.015;  // 15 mm in depth (0.8 px of disparity): ~0.07 in S_N (scale ~ sqrt2/0.28 m)
+  auto r1 = displacementResiduals(R, cur);
+  ASSERT_TRUE(r1.ok());
+  EXPECT_GT((*r1)[3], 0.02);
+  // The normalization couples the MFs (centroid, scale, rotation all move a little), so a
+  // neighbour may cross T_delta too, but the displaced MF stands out and >= 3 stay good.
+  int drifted = 0;
+  for (double v : *r1) drifted += v > 0.02;
+  EXPECT_EQ(std::max_element(r1->begin(), r1->end()) - r1->begin(), 3);
+  EXPECT_LE(drifted, int(r1->size()) - 3);
+}
+
+TEST(FineSupervision, CardinalityAndCollinearityTest) {
+  Points3 ref = cloud();
+  const FineReference R = reference(ref);
+  FineSupervisionOptions o;
+  EXPECT_TRUE(passesCardinalityAndCollinearity(R, {0, 2, 6}, o));
+  EXPECT_FALSE(passesCardinalityAndCollinearity(R, {0, 2}, o));
+  // Three nearly collinear MFs have less area than 1.5 A_min of a set that contains them.
+  Points3 line = ref;
+  line.col(1) = 0.5 * (ref.col(0) + ref.col(2)) + Vec3(0, 1e-4, 0);
+  const FineReference L = reference(line);
+  EXPECT_FALSE(passesCardinalityAndCollinearity(L, {0, 1, 2}, o));
+}
+
+// End to end on a rendered frame: one MF pushed 3 px off in CamL is re-projected back onto the
+// rigid model by the fit on the others.
+TEST(FineSupervision, ReprojectsADriftedMfOntoTheFittedModel) {
+  test::SyntheticScene scene(5);
+  const StereoRig& rig = scene.rig();
+  const Mat3 F = rig.fundamental();
+  test::SceneFrame f0 = scene.render(test::SyntheticScene::poseAt(0));
+  test::SceneFrame f1 = scene.render(test::SyntheticScene::poseAt(3), 3);
+  StereoMeasurement m0 = measureStereo(rig, F, f0.mf_left, f0.mf_right, 2, TriangulationMethod::Linear);
+  auto ref = makeFineReference(m0.mf_3d, f0.left, f0.right, m0.mf_left, m0.mf_right);
+  ASSERT_TRUE(ref.ok());
+  MfSet set;
+  auto left = f1.mf_left;
+  left[6] += Vec2(1.0, 0);  // 1 px of disparity: ~19 mm of depth
+  StereoMeasurement m1 = measureStereo(rig, F, left, f1.mf_right, 2, TriangulationMethod::Linear);
+  set.mf_left = m1.mf_left;
+  set.mf_right = m1.mf_right;
+  set.mf_3d = m1.mf_3d;
+  std::vector<SupervisionEvent> events;
+  TrackingOptions o;
+  o.fine.reproject_all = false;  // the thesis rule: only the drifted MF moves
+  const FineOutcome out = superviseFine(rig, F, *ref, buildTopologyBuffers(f0.mf_left),
+                                        buildTopologyBuffers(f0.mf_right), f1.left, f1.right, o,
+                                        set, events);
+  EXPECT_EQ(out.path, "fit") << out.residual[6];
+  EXPECT_TRUE(out.drifted[6]);
+  EXPECT_LT((set.mf_left[6] - f1.mf_left[6]).norm(), 0.3);
+  EXPECT_LT((set.mf_right[6] - f1.mf_right[6]).norm(), 0.3);
+  bool reprojected = false;
+  for (const auto& e : events) reprojected |= e.kind == "fine_reprojected" && e.mf == 6;
+  EXPECT_TRUE(reprojected);
+}
+
+TEST(Vnc, FindsTheMfWindowInTheSearchNeighbourhood) {
+  test::SyntheticScene scene(6);
+  test::SceneFrame f = scene.render(test::SyntheticScene::poseAt(0));
+  // The same frame: an MF estimate 2 px off is pulled back to within a fraction of a pixel.
+  const Vec2 truth = f.mf_left[0];
+  const VncMatch m = matchVnc(f.left, truth, f.left, truth + Vec2(2, -1), VncOptions{});
+  EXPECT_TRUE(m.found);
+  EXPECT_GT(m.score, 0.95);
+  EXPECT_LT((m.position - truth).norm(), 0.35);
+  EXPECT_LE(m.hamming_after, m.hamming_before);
+  // Against a flat patch nothing correlates: not found.
+  cv::Mat flat(f.left.size(), CV_8U, cv::Scalar(100));
+  EXPECT_FALSE(matchVnc(f.left, truth, flat, truth, VncOptions{}).found);
+}
+
+}  // namespace
+}  // namespace pm
