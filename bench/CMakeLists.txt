@@ -6,3 +6,4 @@ function(panelmark_bench target)
 endfunction()
 
 panelmark_bench(bench_geometry bench_geometry.cpp)
+panelmark_bench(bench_setup bench_setup.cpp)

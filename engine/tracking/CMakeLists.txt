@@ -12,6 +12,7 @@ target_sources(pm_engine PRIVATE
   reinitialization_controller.cpp
   panel_type_config.cpp
   initialization_folder.cpp
+  detector_comparison.cpp
 )
 # tracking, results, evaluation
 target_sources(pm_engine PRIVATE

@@ -9,6 +9,8 @@ std::vector<Command> allCommands() {
       makeDbCommand(),
       makeTrackCommand(),
       makeEvalCommand(),
+      makeSetupCommand(),
+      makeDetectorsCommand(),
   };
 }
 

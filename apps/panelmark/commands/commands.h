@@ -11,6 +11,9 @@ Command makeDbCommand();
 Command makeTrackCommand();
 Command makeEvalCommand();
 
+Command makeSetupCommand();
+Command makeDetectorsCommand();
+
 // All top-level subcommands, in the order --help lists them.
 std::vector<Command> allCommands();
 

@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "engine/tracking/coarse_gate.h"
+#include "engine/tracking/detector_comparison.h"
 #include "engine/tracking/initialization_folder.h"
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/object_detector.h"
@@ -315,6 +316,34 @@ TEST(PanelTypeConfig, OverridesGivenKeysAndRejectsUnknownOnes) {
   EXPECT_NE(bad.message().find("door.json"), std::string::npos);
   EXPECT_NE(bad.message().find("setup.stereo_lk.residual"), std::string::npos) << bad.message();
   EXPECT_FALSE(panelTypeConfigFromJson(R"({"detection": {"arrival_camera": "top"}})").ok());
+}
+
+TEST(DetectorComparison, ShiTomasiFindsTheMfCornersAndOcclusionsAreNotCounted) {
+  auto& f = fixture();
+  std::vector<ComparisonFrame> frames;
+  for (double dx : {0.0, 0.01, 0.02, 0.03}) {
+    const auto fr = f.scene.render(test::SetupScene::arrivalPose(5.0 * dx / 0.01, 0.0, dx));
+    frames.push_back({fr.left, fr.mf_left, std::vector<bool>(10, true)});
+  }
+  frames[1].detectable[0] = frames[1].detectable[1] = false;  // "occluded": not counted
+  frames.push_back({f.init.left, f.init.mf_left, std::vector<bool>(10, false)});  // nothing visible
+  const auto scores = compareDetectors(frames);
+  ASSERT_EQ(scores.size(), 5u);
+  for (const auto& s : scores) {
+    std::printf("P_s %-12s %6.2f%% (%ld of %ld), %.1f keypoints per ROI\n", featureDetectorName(s.detector),
+                s.success_percentage, s.detected, s.detectable, s.mean_keypoints);
+    EXPECT_EQ(s.frames, 4);
+    EXPECT_EQ(s.detectable, 38);
+    EXPECT_GE(s.success_percentage, 0.0);
+    EXPECT_LE(s.success_percentage, 100.0);
+  }
+  // Every MF is a clean polygon corner: Shi-Tomasi (what the refinement uses) must find them.
+  EXPECT_GE(scores[2].success_percentage, 90.0);
+  // The measure is local: with the MF positions moved 30 px off the corners (onto flat panel),
+  // Shi-Tomasi's P_s collapses.
+  std::vector<ComparisonFrame> shifted = frames;
+  for (auto& fr : shifted) for (auto& m : fr.mfs) m += Vec2(0, 30);
+  EXPECT_LT(compareDetectors(shifted)[2].success_percentage, 40.0);
 }
 
 }  // namespace

@@ -1,0 +1,69 @@
+// Object detection per frame pair and re-initialization at 640x480 (issue 5 targets: detection
+// <= 1 ms, re-initialization <= 30 ms), on the synthetic station of the set-up tests. Baseline in
+// the same run: re-initialization without the coarse alignment (plain LK registration).
+
+#include <benchmark/benchmark.h>
+
+#include "engine/tracking/object_detector.h"
+#include "engine/tracking/reinitialization_controller.h"
+#include "engine/tracking/setup_controller.h"
+#include "tests/engine/tracking/setup_scene.h"
+
+namespace {
+
+struct State {
+  pm::test::SetupScene scene;
+  pm::InitializationData init;
+  pm::test::SetupFrame arriving, rotated;
+  cv::Mat bg_left, bg_right;
+  State() {
+    bg_left = scene.background(0);
+    bg_right = scene.background(1);
+    const auto f = scene.render(pm::test::SetupScene::initPose());
+    std::vector<pm::Vec2> clicks = f.mf_left;
+    for (auto& c : clicks) c += pm::Vec2(1.5, -1.0);
+    auto r = pm::runSetup({"door", f.left, f.right, bg_left, bg_right, clicks}, scene.rig());
+    if (!r.ok()) std::abort();
+    init = r->data;
+    arriving = scene.render(pm::test::SetupScene::arrivalPose(0.0, 0.0, -0.05));
+    rotated = scene.render(pm::test::SetupScene::arrivalPose(30.0, -0.45, 0.03));
+  }
+};
+State& state() {
+  static State s;
+  return s;
+}
+
+void BM_DetectionFramePair_NotYetDetected(benchmark::State& st) {
+  auto& s = state();
+  auto det = pm::ObjectDetector::create(s.init);
+  for (auto _ : st) benchmark::DoNotOptimize(det->process(s.arriving.left, s.arriving.right));
+}
+BENCHMARK(BM_DetectionFramePair_NotYetDetected)->Unit(benchmark::kMicrosecond);
+
+void BM_DetectionFramePair_BothCameras(benchmark::State& st) {
+  auto& s = state();
+  auto det = pm::ObjectDetector::create(s.init);
+  const auto f = s.scene.render(pm::test::SetupScene::initPose());
+  for (auto _ : st) benchmark::DoNotOptimize(det->process(f.left, f.right));
+}
+BENCHMARK(BM_DetectionFramePair_BothCameras)->Unit(benchmark::kMicrosecond);
+
+void BM_Reinitialization(benchmark::State& st) {
+  auto& s = state();
+  pm::ReinitializationOptions o;
+  o.coarse_alignment = st.range(0) != 0;
+  for (auto _ : st) benchmark::DoNotOptimize(pm::reinitialize(s.init, s.scene.rig(), s.rotated.left, s.rotated.right, o));
+}
+BENCHMARK(BM_Reinitialization)->Arg(1)->Arg(0)->ArgName("coarse_alignment")->Unit(benchmark::kMillisecond);
+
+void BM_Setup(benchmark::State& st) {
+  auto& s = state();
+  const auto f = s.scene.render(pm::test::SetupScene::initPose());
+  const pm::SetupInput in{"door", f.left, f.right, s.bg_left, s.bg_right, s.init.mf_left};
+  for (auto _ : st) benchmark::DoNotOptimize(pm::runSetup(in, s.scene.rig()));
+}
+BENCHMARK(BM_Setup)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+BENCHMARK_MAIN();
