@@ -16,7 +16,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(PANELMARK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PANELMARK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PANELMARK_BUILD_BENCH "Build the Google Benchmark suite" ON)
-option(PANELMARK_BUILD_GUI "Build the Qt6 desktop application" OFF)
+option(PANELMARK_BUILD_GUI "Build the Qt6 desktop application" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

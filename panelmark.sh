@@ -14,7 +14,9 @@ PACKAGES=(
   libopencv-dev libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev
   libgtest-dev googletest libbenchmark-dev
   opencv-doc
-  xvfb xauth libgl1-mesa-dri
+  qt6-base-dev libqt6opengl6-dev qt6-charts-dev qt6-tools-dev qt6-tools-dev-tools qt6-l10n-tools
+  libvtk9-dev libgl-dev
+  xvfb xauth libgl1-mesa-dri x11-apps imagemagick
 )
 
 log() { printf '[panelmark] %s\n' "$*" >&2; }

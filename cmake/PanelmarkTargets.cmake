@@ -1,8 +1,10 @@
 # Shared compile settings for Panelmark's own targets (not for third-party code).
 
 function(panelmark_target_defaults target)
-  # Designated initializers deliberately leave defaulted fields out.
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror -Wno-missing-field-initializers)
+  # Designated initializers deliberately leave defaulted fields out. -Wrestrict: GCC 12 at -O3
+  # reports std::string assignments from literals falsely (GCC bug 105329).
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror
+                         -Wno-missing-field-initializers -Wno-restrict)
   # Eigen's fixed-size vectorisation is fine with C++17 aligned new; nothing to do.
   if(PANELMARK_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)

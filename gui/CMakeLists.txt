@@ -1,0 +1,37 @@
+# The Qt6 desktop application. Debian's VTK Qt module is built for Qt5, so VTK is hosted by our
+# own QOpenGLWidget bridge (vtk/vtk_view_widget.*), never by QVTKOpenGLNativeWidget.
+find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets Charts LinguistTools Test)
+find_package(MPI COMPONENTS C)  # Debian's VTK::mpi links MPI::MPI_C: find it before VTK
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel RenderingCore RenderingOpenGL2 RenderingFreeType
+  InteractionStyle RenderingAnnotation FiltersSources FiltersCore)
+
+set(CMAKE_AUTOMOC ON)
+
+set(PM_GUI_SOURCES
+  camera_view.cpp
+  cloud_view.cpp
+  main_window.cpp
+  tracking_worker.cpp
+  vtk/vtk_view_widget.cpp
+)
+add_library(pm_gui STATIC ${PM_GUI_SOURCES})
+target_include_directories(pm_gui PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pm_gui PUBLIC pm_station pm_engine pm_db
+  Qt6::Widgets Qt6::OpenGLWidgets Qt6::Charts ${VTK_LIBRARIES})
+panelmark_target_defaults(pm_gui)
+# VTK's headers are not -Wpedantic clean.
+target_include_directories(pm_gui SYSTEM PUBLIC ${VTK_INCLUDE_DIRS})
+vtk_module_autoinit(TARGETS pm_gui MODULES ${VTK_LIBRARIES})
+
+add_executable(panelmark-gui main.cpp)
+target_link_libraries(panelmark-gui PRIVATE pm_gui)
+panelmark_target_defaults(panelmark-gui)
+
+qt_add_translations(panelmark-gui
+  TS_FILES
+    ${PROJECT_SOURCE_DIR}/translations/panelmark_fr.ts
+    ${PROJECT_SOURCE_DIR}/translations/panelmark_de.ts
+  SOURCES ${PM_GUI_SOURCES} main.cpp
+  RESOURCE_PREFIX /i18n
+  LUPDATE_OPTIONS -no-obsolete)

@@ -1,0 +1,43 @@
+#include "gui/tracking_worker.h"
+
+#include "engine/dataset/dataset.h"
+
+namespace pm {
+namespace gui {
+
+QImage toQImage(const cv::Mat& grey) {
+  if (grey.empty() || grey.type() != CV_8UC1) return {};
+  QImage img(grey.data, grey.cols, grey.rows, static_cast<int>(grey.step), QImage::Format_Grayscale8);
+  return img.copy();  // own the pixels: the cv::Mat dies with the worker's frame
+}
+
+void TrackingWorker::run(const QString& store, const QString& panel_type, const QString& dataset,
+                         bool supervision) {
+  stop_.store(false);
+  // The worker reads the frames again for display; the pipeline has its own copies.
+  auto ds = openDataset(dataset.toStdString());
+  if (!ds) {
+    emit failed(QString::fromStdString(ds.message()));
+    return;
+  }
+  station::TrackSessionRequest req{store.toStdString(), panel_type.toStdString(),
+                                   dataset.toStdString(), supervision, {}};
+  auto observer = [&](const TrackFrameResult& f, int count) {
+    FrameView v;
+    v.frame = f;
+    v.frame_count = count;
+    if (auto l = ds->loadFrame(f.index, View::Left); l) v.left = toQImage(*l);
+    if (auto r = ds->loadFrame(f.index, View::Right); r) v.right = toQImage(*r);
+    emit frameReady(v);
+    return !stop_.load();
+  };
+  auto summary = station::runTrackSession(req, observer);
+  if (!summary) {
+    emit failed(QString::fromStdString(summary.message()));
+    return;
+  }
+  emit finished(QString::fromStdString(summary->status), summary->run_id, summary->frames_processed);
+}
+
+}  // namespace gui
+}  // namespace pm
