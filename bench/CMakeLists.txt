@@ -7,3 +7,5 @@ endfunction()
 
 panelmark_bench(bench_geometry bench_geometry.cpp)
 panelmark_bench(bench_setup bench_setup.cpp)
+panelmark_bench(bench_tracking bench_tracking.cpp)
+panelmark_bench(bench_sim bench_sim.cpp)

@@ -1,0 +1,139 @@
+// One tracked stereo frame (LK pyramids of both views + supervision + Sampson + triangulation +
+// motion) on pre-rendered synthetic sequences (tests/engine/tracking/synthetic_scene.h).
+// Each repetition is ONE frame (Iterations(1)), so median and p99 are per-frame figures.
+// Baseline in the same run: plain LK (--no-supervision), and the pyramid build alone.
+// Run: bench_tracking --benchmark_repetitions=200 --benchmark_report_aggregates_only=true
+// (the repetition count is fixed below so the figures need no flags).
+
+#include <algorithm>
+#include <map>
+#include <tuple>
+#include <chrono>
+#include <memory>
+#include <optional>
+
+#include <benchmark/benchmark.h>
+
+#include "engine/tracking/tracking_controller.h"
+#include "tests/engine/tracking/synthetic_scene.h"
+
+namespace {
+
+using pm::test::SceneFrame;
+using pm::test::SyntheticScene;
+
+constexpr int kFrames = 24;
+
+struct Sequence {
+  std::unique_ptr<SyntheticScene> scene;
+  std::vector<SceneFrame> frames;
+};
+
+// n MFs: the scene's 10 corners, repeated with sub-millimetre offsets beyond 10 (same cost per MF).
+const Sequence& sequence(double scale, int n) {
+  static std::map<std::pair<int, int>, Sequence> cache;
+  auto key = std::make_pair(int(scale * 1000), n);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  Sequence s;
+  s.scene = std::make_unique<SyntheticScene>(11, scale);
+  std::vector<pm::Vec3> base;
+  for (int i = 0; i < 10; ++i) {
+    // The constructor's MFs (texture corners in metres on the panel).
+    const int c[][2] = {{250, 150}, {650, 150}, {650, 380}, {250, 380}, {720, 430},
+                        {860, 430}, {860, 480}, {720, 480}, {120, 470}, {380, 520}};
+    base.emplace_back(c[i][0] * 1e-3 - 0.5, c[i][1] * 1e-3 - 0.3, 0.0);
+  }
+  std::vector<pm::Vec3> mfs;
+  for (int i = 0; i < n; ++i) mfs.push_back(base[size_t(i % 10)] + pm::Vec3(0.3e-3 * (i / 10), 0, 0));
+  s.scene->setMfModel(mfs);
+  for (int k = 0; k < kFrames; ++k) s.frames.push_back(s.scene->render(SyntheticScene::poseAt(k), k));
+  return cache.emplace(key, std::move(s)).first->second;
+}
+
+struct Runner {
+  std::optional<pm::TrackingController> ctl;
+  int next = 0;
+};
+
+void trackOneFrame(benchmark::State& st, double scale, int n, bool supervision) {
+  const Sequence& seq = sequence(scale, n);
+  static std::map<std::tuple<int, int, bool>, Runner> runners;
+  Runner& r = runners[{int(scale * 1000), n, supervision}];
+  pm::TrackingOptions o;
+  o.supervision = supervision;
+  if (!r.ctl || r.next >= kFrames) {
+    const SceneFrame& f0 = seq.frames[0];
+    auto c = pm::TrackingController::create(seq.scene->rig(), {f0.left, f0.right, f0.mf_left, f0.mf_right}, o);
+    if (!c) {
+      st.SkipWithError(c.message().c_str());
+      return;
+    }
+    r.ctl.emplace(std::move(*c));
+    r.next = 1;
+  }
+  const SceneFrame& f = seq.frames[size_t(r.next++)];
+  for (auto _ : st) {
+    auto out = r.ctl->track(f.left, f.right);
+    benchmark::DoNotOptimize(out);
+  }
+}
+
+double p99(const std::vector<double>& v) {
+  std::vector<double> s = v;
+  std::sort(s.begin(), s.end());
+  return s[std::min(s.size() - 1, size_t(0.99 * double(s.size())))];
+}
+
+void BM_TrackFrame_Supervised(benchmark::State& st) { trackOneFrame(st, 1.0, int(st.range(0)), true); }
+void BM_TrackFrame_PlainLk(benchmark::State& st) { trackOneFrame(st, 1.0, int(st.range(0)), false); }
+void BM_TrackFrame_Supervised_1392x1040(benchmark::State& st) {
+  trackOneFrame(st, 2.175, int(st.range(0)), true);
+}
+
+// The whole-image part: two pyramids with derivatives (what every frame must pay).
+void BM_PyramidPair_640x480(benchmark::State& st) {
+  const Sequence& seq = sequence(1.0, 10);
+  pm::TrackingLkOptions o;
+  for (auto _ : st) {
+    auto a = pm::buildFramePyramid(seq.frames[1].left, o);
+    auto b = pm::buildFramePyramid(seq.frames[1].right, o);
+    benchmark::DoNotOptimize(a);
+    benchmark::DoNotOptimize(b);
+  }
+}
+
+// Supervised over plain LK in the same run, frame by frame on the same sequence.
+void BM_SupervisionRatio_640x480_10MF(benchmark::State& st) {
+  const Sequence& seq = sequence(1.0, 10);
+  using clock = std::chrono::steady_clock;
+  double sup = 0, plain = 0;
+  for (auto _ : st) {
+    for (int mode = 0; mode < 2; ++mode) {
+      pm::TrackingOptions o;
+      o.supervision = mode == 0;
+      const SceneFrame& f0 = seq.frames[0];
+      auto c = pm::TrackingController::create(seq.scene->rig(), {f0.left, f0.right, f0.mf_left, f0.mf_right}, o);
+      const auto t0 = clock::now();
+      for (int k = 1; k < kFrames; ++k) benchmark::DoNotOptimize(c->track(seq.frames[size_t(k)].left, seq.frames[size_t(k)].right));
+      (mode == 0 ? sup : plain) += std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+    }
+  }
+  st.counters["supervised_ms_per_frame"] = sup / double(st.iterations()) / (kFrames - 1);
+  st.counters["plain_ms_per_frame"] = plain / double(st.iterations()) / (kFrames - 1);
+  st.counters["ratio"] = sup / plain;
+}
+
+#define PER_FRAME(b) \
+  b->Iterations(1)->Repetitions(200)->ReportAggregatesOnly(true)->Unit(benchmark::kMillisecond) \
+   ->ComputeStatistics("p99", [](const std::vector<double>& v) { return p99(v); })
+
+}  // namespace
+
+PER_FRAME(BENCHMARK(BM_TrackFrame_Supervised)->Arg(10)->Arg(20)->Arg(40));
+PER_FRAME(BENCHMARK(BM_TrackFrame_PlainLk)->Arg(10)->Arg(20)->Arg(40));
+PER_FRAME(BENCHMARK(BM_TrackFrame_Supervised_1392x1040)->Arg(10));
+BENCHMARK(BM_PyramidPair_640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SupervisionRatio_640x480_10MF)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+BENCHMARK_MAIN();
