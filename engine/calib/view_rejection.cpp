@@ -27,7 +27,7 @@ std::vector<int> outlierViews(const std::vector<double>& rms, const ViewRejectio
   const double mad = std::max(1.4826 * median(dev), 1e-12);
   for (size_t i = 0; i < rms.size(); ++i) {
     const double z = (rms[i] - med) / mad;
-    if (z > o.max_robust_z && rms[i] > o.min_ratio_to_median * med) {
+    if (z > o.max_robust_z && rms[i] > o.min_ratio_to_median * med && rms[i] > o.min_rms_px) {
       out.push_back(int(i));
       if (reasons) {
         char buf[160];

@@ -1,8 +1,9 @@
 #pragma once
 // Which calibration views are outliers: a robust z-score on the per-view RMS residual.
 // z_i = (rms_i - median) / (1.4826 * MAD); a view is rejected when z_i > max_robust_z AND
-// rms_i > min_ratio_to_median * median (the second test keeps good views when the MAD is
-// tiny, e.g. on synthetic data where every view is equally good).
+// rms_i > min_ratio_to_median * median AND rms_i > min_rms_px. The last two keep good views
+// when the MAD is tiny (every view equally good): a view at 0.09 px among views at 0.035 px
+// is not a blunder, and dropping it only loses geometry.
 
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@ struct ViewRejectionOptions {
   bool enabled = true;
   double max_robust_z = 3.5;        // Iglewicz & Hoaglin's outlier cut for modified z-scores
   double min_ratio_to_median = 2.0;
+  double min_rms_px = 0.25;         // good corner localization is well below a quarter pixel
 };
 
 struct RejectedView {

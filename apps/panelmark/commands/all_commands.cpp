@@ -11,6 +11,7 @@ std::vector<Command> allCommands() {
       makeEvalCommand(),
       makeSetupCommand(),
       makeDetectorsCommand(),
+      makeCalibrateCommand(),
   };
 }
 

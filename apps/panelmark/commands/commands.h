@@ -13,6 +13,7 @@ Command makeEvalCommand();
 
 Command makeSetupCommand();
 Command makeDetectorsCommand();
+Command makeCalibrateCommand();
 
 // All top-level subcommands, in the order --help lists them.
 std::vector<Command> allCommands();

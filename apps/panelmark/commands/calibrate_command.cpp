@@ -1,0 +1,496 @@
+// panelmark calibrate intrinsics|stereo|wand|robot|sls: the calibration controllers
+// (engine/calib) from the command line. Every run writes its result file atomically, a JSON
+// report (--json), and, with --store DIR, records the calibration (metrics + who made it) as
+// the active one of its kind. A failed run writes nothing and leaves the store untouched, so
+// the previous active calibration stays active. docs/calibration.md describes every report.
+
+#include <glob.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "apps/panelmark/commands/commands.h"
+#include "apps/panelmark/json_output.h"
+#include "db/store.h"
+#include "engine/calib/calibration_session.h"
+#include "engine/calib/intrinsics_file.h"
+#include "engine/calib/robot_calibration.h"
+#include "engine/calib/sls_link.h"
+#include "engine/calib/stereo_calibration.h"
+#include "engine/calib/wand_calibration.h"
+#include "engine/geometry/rig_file.h"
+
+namespace pm::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace pm::calib;
+
+const std::string kPath = "panelmark calibrate";
+
+// --- inputs ------------------------------------------------------------------------------
+
+Expected<std::vector<std::string>> expandGlob(const std::string& pattern, const std::string& option) {
+  glob_t g{};
+  const int rc = ::glob(pattern.c_str(), 0, nullptr, &g);  // sorted by glob(3)
+  std::vector<std::string> out;
+  if (rc == 0)
+    for (size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
+  globfree(&g);
+  if (out.empty()) return makeError("--" + option + " '" + pattern + "': no file matches");
+  return out;
+}
+
+Expected<BoardSpec> boardFrom(const Args& a) {
+  auto sq = a.number("square");
+  if (!sq) return sq.error();
+  return parseBoardSpec(a.get("board"), *sq);
+}
+
+struct Pairs {
+  std::vector<std::string> left, right;
+  std::vector<int> indices;
+  std::optional<CalibrationSession> session;
+};
+
+Expected<Pairs> pairsFrom(const Args& a, const std::string& expected_session) {
+  Pairs p;
+  if (a.has("dataset")) {
+    auto s = readCalibrationSession(a.get("dataset"));
+    if (!s) return s.error();
+    if (s->name != expected_session)
+      return makeError("--dataset " + a.get("dataset") + ": a '" + s->name + "' session, this command needs '" +
+                       expected_session + "'");
+    p.left = s->left;
+    p.right = s->right;
+    p.indices = s->indices;
+    p.session = *s;
+    return p;
+  }
+  if (!a.has("left") || !a.has("right")) return makeError("give --left and --right image patterns, or --dataset");
+  auto l = expandGlob(a.get("left"), "left");
+  if (!l) return l.error();
+  auto r = expandGlob(a.get("right"), "right");
+  if (!r) return r.error();
+  p.left = *l;
+  p.right = *r;
+  for (size_t i = 0; i < p.left.size(); ++i) p.indices.push_back(int(i));
+  return p;
+}
+
+// --- reports -----------------------------------------------------------------------------
+
+json cameraJson(const PinholeCamera& c) {
+  return {{"width", c.width}, {"height", c.height}, {"fx", c.K(0, 0)}, {"fy", c.K(1, 1)},
+          {"cx", c.K(0, 2)}, {"cy", c.K(1, 2)}, {"distortion", c.distortion}};
+}
+
+json rejectedJson(const std::vector<RejectedView>& r) {
+  json j = json::array();
+  for (const auto& v : r) j.push_back({{"view", v.source}, {"reason", v.reason}});
+  return j;
+}
+
+json coverageJson(const Coverage& c) {
+  return {{"hull_fraction", c.hull_fraction}, {"cell_fraction", c.cell_fraction},
+          {"grid", std::to_string(c.grid_cols) + "x" + std::to_string(c.grid_rows)}};
+}
+
+json intrinsicsJson(const IntrinsicsResult& r) {
+  json views = json::array();
+  for (const auto& v : r.views) views.push_back({{"view", v.source}, {"rms_px", v.rms_px}, {"used", v.used}});
+  return {{"camera", cameraJson(r.camera)}, {"rms_px", r.rms_px}, {"views_used", r.views_used},
+          {"views", views}, {"rejected", rejectedJson(r.rejected)}, {"coverage", coverageJson(r.coverage)}};
+}
+
+json transformJson(const RigidTransform& T) { return {{"R", toJson(T.R)}, {"T", toJson(T.t)}}; }
+
+json axisJson(const AxisErrors<3>& e) {
+  return {{"max_abs_m", toJson(Vec3(e.max_abs))}, {"rmse_m", toJson(Vec3(e.rmse))},
+          {"rmse_norm_m", e.rmse_norm}, {"max_norm_m", e.max_norm}, {"points", e.count}};
+}
+
+std::string nowUtc() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", std::gmtime(&t));
+  return buf;
+}
+
+// Writes the report, then records the calibration in the store (a copy of the result file
+// under DIR/calibrations/, so the store owns what it points to).
+int finish(const Args& a, const std::string& kind, const std::string& out_file, json report) {
+  report["kind"] = kind;
+  report["output"] = out_file;
+  if (a.has("store")) {
+    auto store = db::Store::open(a.get("store"), db::OpenMode::Create);
+    if (!store) return fail(store.message());
+    const fs::path dir = fs::path(store->dir()) / "calibrations";
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    const fs::path copy = dir / (kind + "-" + nowUtc() + fs::path(out_file).extension().string());
+    fs::copy_file(out_file, copy, fs::copy_options::overwrite_existing, ec);
+    if (ec) return fail(copy.string() + ": cannot copy the calibration into the store: " + ec.message());
+    db::CalibrationRecord rec;
+    rec.kind = kind;
+    rec.file = fs::relative(copy, store->dir()).string();
+    rec.metrics_json = report.value("metrics", json::object()).dump();
+    rec.active = true;
+    rec.created_by = a.get("user");
+    auto id = store->addCalibration(rec);
+    if (!id) return fail(id.message());
+    report["store"] = {{"dir", store->dir()}, {"calibration_id", *id}, {"file", rec.file}, {"active", true}};
+    std::cout << "recorded " << kind << " calibration " << *id << " in " << store->dir() << " (active)\n";
+  }
+  if (a.has("json"))
+    if (auto s = writeJsonFile(report, a.get("json")); !s) return fail(s.message());
+  return kExitOk;
+}
+
+// --- subcommands -------------------------------------------------------------------------
+
+int runIntrinsics(const Args& a) {
+  const std::string path = kPath + " intrinsics";
+  auto board = boardFrom(a);
+  if (!board) return usageError(path, board.message());
+  auto files = expandGlob(a.get("images"), "images");
+  if (!files) return fail(files.message());
+  std::vector<BoardDetection> views;
+  std::vector<RejectedView> not_found;
+  for (const auto& f : *files) {
+    auto d = detectCheckerboardInFile(f, *board);
+    if (d) views.push_back(std::move(*d));
+    else if (d.message().find("cannot read") != std::string::npos) return fail(d.message());
+    else not_found.push_back({f, d.message()});
+  }
+  IntrinsicsOptions o;
+  if (a.has("rational")) o.model = DistortionModel::Rational;
+  if (a.has("no-reject")) o.rejection.enabled = false;
+  auto r = calibrateIntrinsics(views, *board, o);
+  if (!r) {
+    std::string msg = r.message();
+    for (const auto& nf : not_found) msg += "\n  " + nf.reason;
+    return fail(msg);
+  }
+  if (auto s = writeCameraFile(r->camera, a.get("name"), a.get("out")); !s) return fail(s.message());
+  for (const auto& nf : not_found) std::cerr << "warning: " << nf.reason << " (view skipped)\n";
+  for (const auto& rj : r->rejected) std::cerr << "warning: " << rj.source << ": " << rj.reason << " (view rejected)\n";
+  std::cout << "intrinsics from " << r->views_used << " views: rms " << r->rms_px << " px, fx "
+            << r->camera.K(0, 0) << " fy " << r->camera.K(1, 1) << ", coverage "
+            << 100 * r->coverage.hull_fraction << " %; wrote " << a.get("out") << "\n";
+  json rep = intrinsicsJson(*r);
+  rep["not_found"] = rejectedJson(not_found);
+  rep["metrics"] = {{"rms_px", r->rms_px}, {"views", r->views_used}, {"coverage", r->coverage.hull_fraction}};
+  return finish(a, "intrinsics", a.get("out"), rep);
+}
+
+int runStereo(const Args& a) {
+  const std::string path = kPath + " stereo";
+  auto pairs = pairsFrom(a, "calib-stereo");
+  if (!pairs) return fail(pairs.message());
+  BoardSpec board;
+  if (pairs->session && pairs->session->has_board && !a.has("board")) {
+    board = pairs->session->board;
+  } else {
+    auto b = boardFrom(a);
+    if (!b) return usageError(path, b.message());
+    board = *b;
+  }
+  auto det = detectPairs(pairs->left, pairs->right, board);
+  if (!det) return fail(det.message());
+  StereoCalibrationOptions o;
+  o.refine_intrinsics = !a.has("fix-intrinsics");
+  if (a.has("no-reject")) {
+    o.intrinsics.rejection.enabled = false;
+    o.rejection.enabled = false;
+  }
+  if (a.has("rational")) o.intrinsics.model = DistortionModel::Rational;
+  auto r = calibrateStereo(det->left, det->right, board, o);
+  if (!r) {
+    std::string msg = r.message();
+    for (const auto& nf : det->rejected) msg += "\n  " + nf.reason;
+    return fail(msg);
+  }
+  if (auto s = writeRigFile(r->rig, a.get("out")); !s) return fail(s.message());
+  std::vector<RejectedView> rejected = det->rejected;
+  rejected.insert(rejected.end(), r->rejected.begin(), r->rejected.end());
+  for (const auto& rj : rejected) std::cerr << "warning: " << rj.source << ": " << rj.reason << "\n";
+  std::cout << "stereo from " << r->pairs_used << " of " << pairs->left.size() << " pairs: rms "
+            << r->rms_stereo_px << " px (L " << r->rms_left_px << ", R " << r->rms_right_px
+            << "), epipolar " << r->epipolar_mean_px << " px, baseline " << r->rig.baseline()
+            << " m; wrote " << a.get("out") << "\n";
+  json views = json::array();
+  for (const auto& v : r->views)
+    views.push_back({{"left", v.left}, {"right", v.right}, {"rms_left_px", v.rms_left_px},
+                     {"rms_right_px", v.rms_right_px}, {"epipolar_px", v.epipolar_px}});
+  json rep = {{"pairs_given", int(pairs->left.size())}, {"pairs_used", r->pairs_used},
+              {"rms_left_px", r->rms_left_px}, {"rms_right_px", r->rms_right_px},
+              {"rms_stereo_px", r->rms_stereo_px}, {"epipolar_mean_px", r->epipolar_mean_px},
+              {"epipolar_measure", "OpenCV stereo_calib sample: mean over corner pairs of |x_L.l_L| + |x_R.l_R|, "
+                                   "points undistorted with cv::undistortPoints(P=K)"},
+              {"baseline_m", r->rig.baseline()}, {"R_LR", toJson(r->rig.right_to_left.R)},
+              {"t_LR", toJson(r->rig.right_to_left.t)}, {"left", cameraJson(r->rig.left)},
+              {"right", cameraJson(r->rig.right)}, {"intrinsics_refined", o.refine_intrinsics},
+              {"views", views}, {"rejected", rejectedJson(rejected)},
+              {"mono", {{"left", intrinsicsJson(r->left_mono)}, {"right", intrinsicsJson(r->right_mono)}}}};
+  rep["metrics"] = {{"rms_stereo_px", r->rms_stereo_px}, {"epipolar_mean_px", r->epipolar_mean_px},
+                    {"baseline_m", r->rig.baseline()}, {"pairs_used", r->pairs_used}};
+  return finish(a, db::kCalibStereo, a.get("out"), rep);
+}
+
+int runWand(const Args& a) {
+  const std::string path = kPath + " wand";
+  auto pairs = pairsFrom(a, "calib-wand");
+  if (!pairs) return fail(pairs.message());
+  std::string li = a.get("left-intrinsics"), ri = a.get("right-intrinsics");
+  double led = 0;
+  if (pairs->session) {
+    if (li.empty()) li = pairs->session->left_intrinsics;
+    if (ri.empty()) ri = pairs->session->right_intrinsics;
+    led = pairs->session->led_distance_m;
+  }
+  if (a.has("led-distance")) {
+    auto d = a.number("led-distance");
+    if (!d) return usageError(path, d.message());
+    led = *d;
+  }
+  if (li.empty() || ri.empty()) return usageError(path, "give --left-intrinsics and --right-intrinsics (camera files)");
+  if (!(led > 0)) return usageError(path, "give --led-distance METRES (> 0)");
+  auto L = readCameraFile(li);
+  if (!L) return fail(L.message());
+  auto R = readCameraFile(ri);
+  if (!R) return fail(R.message());
+  WandCalibrationOptions o;
+  o.led_distance_m = led;
+  auto det = detectWandFrames(pairs->left, pairs->right, o.detection);
+  if (!det) return fail(det.message());
+  for (const auto& s : det->skipped) std::cerr << "warning: frame skipped: " << s.reason << "\n";
+  auto r = calibrateWand(det->frames, *L, *R, o);
+  if (!r) return fail(r.message());
+  if (auto s = writeRigFile(r->rig, a.get("out")); !s) return fail(s.message());
+  std::vector<RejectedView> skipped = det->skipped;
+  skipped.insert(skipped.end(), r->skipped.begin(), r->skipped.end());
+  std::cout << "wand: " << r->frames_used << " of " << pairs->left.size() << " frames, baseline "
+            << r->baseline_m << " m, reprojection rms L " << r->rms_left_px << " R " << r->rms_right_px
+            << " px; wrote " << a.get("out") << "\n";
+  json frames = json::array();
+  for (const auto& f : r->frames) frames.push_back({{"frame", f.source}, {"rms_px", f.rms_px}});
+  json rep = {{"frames_given", int(pairs->left.size())}, {"frames_used", r->frames_used},
+              {"baseline_m", r->baseline_m}, {"baseline_before_refinement_m", r->initial_baseline_m},
+              {"rms_left_px", r->rms_left_px}, {"rms_right_px", r->rms_right_px},
+              {"rms_before_refinement_px", r->initial_rms_px}, {"led_distance_m", led},
+              {"led_distance_rms_m", r->led_distance_rms_m}, {"R_LR", toJson(r->rig.right_to_left.R)},
+              {"t_LR", toJson(r->rig.right_to_left.t)}, {"frames", frames}, {"skipped", rejectedJson(skipped)}};
+  rep["metrics"] = {{"baseline_m", r->baseline_m}, {"rms_left_px", r->rms_left_px},
+                    {"rms_right_px", r->rms_right_px}, {"frames_used", r->frames_used}};
+  return finish(a, db::kCalibStereo, a.get("out"), rep);
+}
+
+int runRobot(const Args& a) {
+  const std::string path = kPath + " robot";
+  auto pairs = pairsFrom(a, "calib-robot");
+  if (!pairs) return fail(pairs.message());
+  std::string rig_file = a.get("rig"), poses_file = a.get("poses");
+  BoardSpec board;
+  double offset = 0;
+  if (pairs->session) {
+    if (rig_file.empty()) rig_file = pairs->session->rig_file;
+    if (poses_file.empty()) poses_file = pairs->session->robot_poses_file;
+    board = pairs->session->board;
+    offset = pairs->session->board_offset_m;
+  }
+  if (a.has("board")) {
+    auto b = boardFrom(a);
+    if (!b) return usageError(path, b.message());
+    board = *b;
+  } else if (!pairs->session) {
+    return usageError(path, "give --board COLSxROWS and --square METRES");
+  }
+  if (a.has("offset")) {
+    auto o = a.number("offset");
+    if (!o) return usageError(path, o.message());
+    offset = *o;
+  }
+  if (rig_file.empty() || poses_file.empty()) return usageError(path, "give --rig FILE and --poses FILE");
+  auto rig = readRigFile(rig_file);
+  if (!rig) return fail(rig.message());
+  auto poses = readRobotPoses(poses_file);
+  if (!poses) return fail(poses.message());
+  // Every image pair needs its TCP pose: a missing one is an error, never a silent skip.
+  for (size_t i = 0; i < pairs->left.size(); ++i)
+    if (!poses->count(pairs->indices[i]))
+      return fail("robot pose file '" + poses_file + "': no pose with index " +
+                  std::to_string(pairs->indices[i]) + " for " + pairs->left[i]);
+  auto det = detectPairs(pairs->left, pairs->right, board);
+  if (!det) return fail(det.message());
+  for (const auto& s : det->rejected) std::cerr << "warning: pose skipped: " << s.reason << "\n";
+  std::vector<RobotPoseObservation> obs;
+  for (size_t i = 0, k = 0; i < pairs->left.size() && k < det->left.size(); ++i)
+    if (det->left[k].source == pairs->left[i]) {
+      obs.push_back({pairs->indices[i], det->left[k], det->right[k]});
+      ++k;
+    }
+  RobotCalibrationOptions o;
+  o.board_offset_m = offset;
+  auto r = calibrateRobot(*rig, obs, *poses, board, o);
+  if (!r) return fail(r.message());
+  const RigidTransform base_to_camR = r->arun.camR_to_base.inverse();
+  json out = {{"format", "panelmark-robot-calibration"}, {"format_version", 1},
+              {"camR_to_robot_base", transformJson(r->arun.camR_to_base)},
+              {"robot_base_to_camR", transformJson(base_to_camR)}, {"method", r->arun.method}};
+  if (auto s = writeJsonFile(out, a.get("out")); !s) return fail(s.message());
+  std::cout << "robot: " << r->poses_used << " poses, " << r->points << " corners; Arun residual rmse "
+            << r->arun.residuals.rmse_norm * 1e3 << " mm (per-pose average "
+            << r->average.residuals.rmse_norm * 1e3 << ", OpenCV " << r->opencv.residuals.rmse_norm * 1e3
+            << "); wrote " << a.get("out") << "\n";
+  json methods = json::array();
+  for (const auto* m : {&r->arun, &r->average, &r->opencv}) {
+    json mj = {{"method", m->method}, {"camR_to_robot_base", transformJson(m->camR_to_base)},
+               {"residuals", axisJson(m->residuals)}};
+    if (m != &r->arun) {
+      const auto d = compareTransforms(m->camR_to_base, r->arun.camR_to_base);
+      mj["vs_arun"] = {{"rotation_deg", d.rotation_deg}, {"translation_m", d.translation_m}};
+    }
+    methods.push_back(mj);
+  }
+  json rep = {{"poses_used", r->poses_used}, {"points", r->points}, {"methods", methods},
+              {"epipolar_residual_before", r->epipolar_residual_before},
+              {"epipolar_residual_after_sampson", r->epipolar_residual_after},
+              {"sampson_shift_px", r->sampson_shift_px}, {"flipped_poses", r->flipped_poses},
+              {"per_pose_rms_m", r->per_pose_rms_m}, {"skipped", rejectedJson(det->rejected)}};
+  rep["metrics"] = {{"rmse_m", r->arun.residuals.rmse_norm}, {"poses", r->poses_used}};
+  return finish(a, db::kCalibHandEye, a.get("out"), rep);
+}
+
+Expected<json> readJson(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) return makeError(file + ": cannot open");
+  try {
+    json j;
+    in >> j;
+    return j;
+  } catch (const std::exception& e) {
+    return makeError(file + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+template <int D>
+Expected<Eigen::Matrix<double, D, Eigen::Dynamic>> pointsFrom(const json& j, const std::string& key,
+                                                              const std::string& file) {
+  if (!j.contains(key) || !j[key].is_array()) return makeError(file + ": missing array \"" + key + "\"");
+  Eigen::Matrix<double, D, Eigen::Dynamic> m(D, long(j[key].size()));
+  for (size_t i = 0; i < j[key].size(); ++i) {
+    const auto& p = j[key][i];
+    if (!p.is_array() || p.size() != size_t(D))
+      return makeError(file + ": " + key + "[" + std::to_string(i) + "] must have " + std::to_string(D) + " numbers");
+    for (int k = 0; k < D; ++k) m(k, long(i)) = p[size_t(k)].get<double>();
+  }
+  return m;
+}
+
+int runSls(const Args& a) {
+  const std::string path = kPath + " sls";
+  auto sls_rig = readRigFile(a.get("sls-rig"));
+  if (!sls_rig) return fail(sls_rig.message());
+  auto px = readJson(a.get("sls-mfs"));
+  if (!px) return fail(px.message());
+  auto cam = readJson(a.get("camR-mfs"));
+  if (!cam) return fail(cam.message());
+  auto left = pointsFrom<2>(*px, "mf_left", a.get("sls-mfs"));
+  if (!left) return fail(left.message());
+  auto right = pointsFrom<2>(*px, "mf_right", a.get("sls-mfs"));
+  if (!right) return fail(right.message());
+  auto camR = pointsFrom<3>(*cam, "mf_3d", a.get("camR-mfs"));
+  if (!camR) return fail(camR.message());
+  auto sls = triangulateSlsMfs(*sls_rig, *left, *right);
+  if (!sls) return fail(sls.message());
+  const std::string method = a.get("method");
+  if (method != "arun" && method != "three-point") return usageError(path, "--method must be arun or three-point");
+  auto arun = estimateSlsLink(*sls, *camR);
+  if (!arun) return fail(arun.message());
+  auto three = estimateSlsLinkThreePoint(*sls, *camR);
+  if (!three) return fail(three.message());
+  const SlsLinkResult& chosen = method == "arun" ? *arun : *three;
+  json out = {{"format", "panelmark-sls-link"}, {"format_version", 1}, {"method", method},
+              {"sls_left_to_camR", transformJson(chosen.sls_left_to_camR)}};
+  if (auto s = writeJsonFile(out, a.get("out")); !s) return fail(s.message());
+  std::cout << "SLS link (" << method << ") from " << sls->cols() << " MFs: transferred rmse "
+            << 1e3 * chosen.transfer_errors.rmse.x() << " / " << 1e3 * chosen.transfer_errors.rmse.y()
+            << " / " << 1e3 * chosen.transfer_errors.rmse.z() << " mm (x/y/z) in " << chosen.elapsed_ms
+            << " ms; wrote " << a.get("out") << "\n";
+  auto res = [](const SlsLinkResult& r) {
+    return json{{"sls_left_to_camR", transformJson(r.sls_left_to_camR)}, {"transfer_errors", axisJson(r.transfer_errors)},
+                {"points_used", r.points_used}, {"elapsed_ms", r.elapsed_ms}};
+  };
+  json rep = {{"mfs", sls->cols()}, {"method", method}, {"arun", res(*arun)}, {"three_point", res(*three)}};
+  rep["metrics"] = {{"rmse_m", toJson(Vec3(chosen.transfer_errors.rmse))}, {"mfs", sls->cols()}};
+  return finish(a, db::kCalibSls, a.get("out"), rep);
+}
+
+std::vector<Option> common(std::vector<Option> own) {
+  own.push_back({"out", "FILE", "calibration file to write", false, true});
+  own.push_back({"json", "FILE", "write the report (figures, per-view errors, rejections) as JSON"});
+  own.push_back({"store", "DIR", "record the calibration in this station store as the active one"});
+  own.push_back({"user", "NAME", "who made the calibration (default: the store's user)"});
+  return own;
+}
+
+const Option kBoard{"board", "COLSxROWS", "checkerboard inner corners, e.g. 9x6"};
+const Option kSquare{"square", "METRES", "checkerboard square side", false, false, "0.025"};
+const Option kDataset{"dataset", "DIR", "a recorded calibration session (panelmark sim --scenario calib-*)"};
+const Option kLeft{"left", "GLOB", "CamL images (quoted pattern, sorted)"};
+const Option kRight{"right", "GLOB", "CamR images (quoted pattern, sorted)"};
+
+}  // namespace
+
+Command makeCalibrateCommand() {
+  Command intrinsics{.name = "intrinsics",
+                     .summary = "One camera's intrinsics from checkerboard views (Zhang).",
+                     .options = common({{"images", "GLOB", "checkerboard images (quoted pattern)", false, true},
+                                        {"board", "COLSxROWS", "checkerboard inner corners", false, false, "9x6"},
+                                        kSquare,
+                                        {"name", "NAME", "camera name stored in the file", false, false, "camera"},
+                                        {"rational", "", "8-coefficient rational distortion model"},
+                                        {"no-reject", "", "keep outlier views"}}),
+                     .run = runIntrinsics};
+  Command stereo{.name = "stereo",
+                 .summary = "Stereo rig (CamR -> CamL) from checkerboard pairs.",
+                 .options = common({kLeft, kRight, kDataset,
+                                    {"board", "COLSxROWS", "checkerboard inner corners", false, false, "9x6"},
+                                    kSquare,
+                                    {"fix-intrinsics", "", "hold the per-camera intrinsics fixed"},
+                                    {"rational", "", "8-coefficient rational distortion model"},
+                                    {"no-reject", "", "keep outlier views"}}),
+                 .details = "With --dataset and no --board, the session's board is used.",
+                 .run = runStereo};
+  Command wand{.name = "wand",
+               .summary = "Stereo extrinsics from an LED wand (thesis 3.4).",
+               .options = common({kLeft, kRight, kDataset,
+                                  {"left-intrinsics", "FILE", "CamL camera file (calibrate intrinsics)"},
+                                  {"right-intrinsics", "FILE", "CamR camera file"},
+                                  {"led-distance", "METRES", "distance between the two LEDs"}}),
+               .run = runWand};
+  Command robot{.name = "robot",
+                .summary = "Robot base <-> CamR from a board on the gripper (thesis 6.2.1).",
+                .options = common({kLeft, kRight, kDataset, kBoard, kSquare,
+                                   {"offset", "METRES", "board offset along the tool Z"},
+                                   {"rig", "FILE", "the SSPME rig file"},
+                                   {"poses", "FILE", "robot pose file (docs/calibration.md)"}}),
+                .run = runRobot};
+  Command sls{.name = "sls",
+              .summary = "SLS left camera -> CamR from matched MFs (thesis 6.2.2).",
+              .options = common({{"sls-rig", "FILE", "the SLS rig file", false, true},
+                                 {"sls-mfs", "FILE", "JSON with mf_left, mf_right (SLS pixels)", false, true},
+                                 {"camR-mfs", "FILE", "JSON with mf_3d (re-initialized MFs in CamR)", false, true},
+                                 {"method", "NAME", "arun or three-point", false, false, "arun"}}),
+              .run = runSls};
+  return Command{.name = "calibrate",
+                 .summary = "Calibrations: intrinsics, stereo, wand, robot, sls.",
+                 .subcommands = {intrinsics, stereo, wand, robot, sls}};
+}
+
+}  // namespace pm::cli
