@@ -119,7 +119,7 @@ void BM_RecorderAppend10Mf(benchmark::State& st) {
     st.ResumeTiming();
     auto rec = RunRecorder::open(b.dir, run);
     for (auto& f : frames)
-      if (auto s = (*rec)->add(std::move(f), {{.kind = "detection", .view = "L", .mf = 0}}); !s)
+      if (auto s = (*rec)->add(std::move(f)); !s)  // same rows as the baseline: frames only
         st.SkipWithError(s.message().c_str());
     if (auto s = (*rec)->close(); !s) st.SkipWithError(s.message().c_str());
   }
