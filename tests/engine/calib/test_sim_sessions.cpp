@@ -42,7 +42,7 @@ RigidTransform poseFrom(const nlohmann::json& j) {
 }
 
 TEST(SimSessions, StereoFocalWithinPointTwoPercentBaselineWithinOneMillimetre) {
-  const std::string dir = render("calib-stereo", getenv("SEED") ? atoi(getenv("SEED")) : 7);
+  const std::string dir = render("calib-stereo", 7);
   auto s = readCalibrationSession(dir);
   ASSERT_TRUE(s.ok()) << s.message();
   auto pairs = detectPairs(s->left, s->right, s->board);
@@ -94,7 +94,7 @@ TEST(SimSessions, WandBaselineWithinTwoMillimetresAndHiddenLedFramesReported) {
 }
 
 TEST(SimSessions, RobotWithinTwoMillimetresAndATenthOfADegree) {
-  const std::string dir = render("calib-robot", getenv("SEED") ? atoi(getenv("SEED")) : 5);
+  const std::string dir = render("calib-robot", 5);
   auto s = readCalibrationSession(dir);
   ASSERT_TRUE(s.ok()) << s.message();
   auto rig = readRigFile(s->rig_file);

@@ -1,0 +1,175 @@
+// `panelmark calibrate ...` as a process: reports, result files, the store hook, and that a
+// failed calibration leaves the previous active calibration active (issue 6, bad input).
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "db/store.h"
+#include "engine/calib/robot_poses.h"
+#include "engine/geometry/rig_file.h"
+
+namespace pm::calib {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Run { int code; std::string err; };
+
+Run panelmark(const std::string& args) {
+  const char* bin = std::getenv("PANELMARK_BIN");
+  const fs::path errf = fs::temp_directory_path() / ("pm_calib_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(bin ? bin : "build/bin") + "/panelmark " + args + " > /dev/null 2> " + errf.string();
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(errf);
+  std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::remove(errf);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, err};
+}
+
+json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  json j;
+  in >> j;
+  return j;
+}
+
+fs::path tempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("pm_calib_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+const std::string kData = "/usr/share/doc/opencv-doc/examples/data";
+
+TEST(CalibrateCli, StereoOnRealDataWritesRigReportAndStoreAndFailuresKeepTheActiveOne) {
+  if (!fs::exists(kData + "/left01.jpg")) GTEST_SKIP() << "opencv-doc examples not installed";
+  const fs::path d = tempDir("stereo");
+  const std::string store = (d / "store").string();
+  auto r = panelmark("calibrate stereo --left '" + kData + "/left[0-9]*.jpg' --right '" + kData +
+                     "/right[0-9]*.jpg' --board 9x6 --square 0.025 --no-reject --out " + (d / "rig.yml").string() +
+                     " --json " + (d / "report.json").string() + " --store " + store + " --user installer-ann");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json rep = readJson(d / "report.json");
+  for (const char* k : {"pairs_used", "rms_left_px", "rms_right_px", "rms_stereo_px", "epipolar_mean_px", "baseline_m", "views", "rejected"})
+    EXPECT_TRUE(rep.contains(k)) << k;
+  EXPECT_EQ(rep["pairs_used"].get<int>(), 13);
+  EXPECT_EQ(rep["views"].size(), 13u);
+  EXPECT_LT(rep["rms_stereo_px"].get<double>(), 0.634);
+  EXPECT_LT(rep["epipolar_mean_px"].get<double>(), 0.445);
+  auto rig = readRigFile((d / "rig.yml").string());
+  ASSERT_TRUE(rig.ok()) << rig.message();
+  EXPECT_NEAR(rig->baseline(), rep["baseline_m"].get<double>(), 1e-12);
+
+  {
+    auto s = db::Store::open(store, db::OpenMode::ReadOnly);
+    ASSERT_TRUE(s.ok()) << s.message();
+    auto active = s->activeCalibration(db::kCalibStereo);
+    ASSERT_TRUE(active.ok() && active->has_value());
+    EXPECT_EQ((*active)->created_by, "installer-ann");
+    EXPECT_TRUE(fs::exists(s->resolve((*active)->file)));
+    EXPECT_NE((*active)->metrics_json.find("rms_stereo_px"), std::string::npos);
+  }
+  // Bad input: patterns matching nothing, then too few pairs. Exit 1, message names the problem, nothing written,
+  // the store's active stereo calibration is still the first one.
+  const fs::path empty = d / "empty";
+  fs::create_directories(empty);
+  auto bad = panelmark("calibrate stereo --left '" + (empty / "*_L.png").string() + "' --right '" +
+                       (empty / "*_R.png").string() + "' --out " + (d / "rig2.yml").string() + " --store " + store);
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("no file matches"), std::string::npos) << bad.err;
+  auto few = panelmark("calibrate stereo --left '" + kData + "/left0[1-3].jpg' --right '" + kData +
+                       "/right0[1-3].jpg' --out " + (d / "rig3.yml").string() + " --store " + store);
+  EXPECT_EQ(few.code, 1);
+  EXPECT_NE(few.err.find("too few checkerboard pairs: 3"), std::string::npos) << few.err;
+  EXPECT_FALSE(fs::exists(d / "rig2.yml"));
+  EXPECT_FALSE(fs::exists(d / "rig3.yml"));
+  auto s = db::Store::open(store, db::OpenMode::ReadOnly);
+  ASSERT_TRUE(s.ok());
+  auto all = s->listCalibrations();
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->size(), 1u);
+  auto active = s->activeCalibration(db::kCalibStereo);
+  ASSERT_TRUE(active.ok() && active->has_value());
+  EXPECT_EQ((*active)->created_by, "installer-ann");
+  fs::remove_all(d);
+}
+
+TEST(CalibrateCli, IntrinsicsReportsViewsCoverageAndNoBoardFiles) {
+  if (!fs::exists(kData + "/left01.jpg")) GTEST_SKIP() << "opencv-doc examples not installed";
+  const fs::path d = tempDir("intrinsics");
+  // A view without a board among the good ones: skipped and named, the calibration still runs.
+  for (const char* f : {"left01.jpg", "left02.jpg", "left03.jpg", "left04.jpg", "left05.jpg", "left06.jpg"})
+    fs::copy_file(kData + "/" + f, d / f);
+  {
+    std::ofstream junk(d / "left99.jpg");  // not an image: an error naming the file
+  }
+  auto unreadable = panelmark("calibrate intrinsics --images '" + (d / "left*.jpg").string() + "' --out " + (d / "cam.yml").string());
+  EXPECT_EQ(unreadable.code, 1);
+  EXPECT_NE(unreadable.err.find("left99.jpg"), std::string::npos) << unreadable.err;
+  fs::remove(d / "left99.jpg");
+  auto r = panelmark("calibrate intrinsics --images '" + (d / "left*.jpg").string() + "' --board 9x6 --out " +
+                     (d / "cam.yml").string() + " --json " + (d / "rep.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json rep = readJson(d / "rep.json");
+  EXPECT_EQ(rep["views"].size(), 6u);
+  EXPECT_GT(rep["coverage"]["hull_fraction"].get<double>(), 0.2);
+  EXPECT_LT(rep["rms_px"].get<double>(), 0.5);
+  EXPECT_TRUE(fs::exists(d / "cam.yml"));
+  fs::remove_all(d);
+}
+
+TEST(CalibrateCli, RobotSessionAndAMissingPose) {
+  const fs::path d = tempDir("robot");
+  const std::string ds = (d / "session").string();
+  ASSERT_EQ(panelmark("sim --scenario calib-robot --seed 2 --out " + ds).code, 0);
+  auto r = panelmark("calibrate robot --dataset " + ds + " --out " + (d / "robot.json").string() + " --json " +
+                     (d / "rep.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json rep = readJson(d / "rep.json");
+  ASSERT_EQ(rep["methods"].size(), 3u);
+  EXPECT_EQ(rep["methods"][0]["method"], "arun_amalgamated");
+  EXPECT_EQ(rep["poses_used"].get<int>(), 15);
+  const json out = readJson(d / "robot.json");
+  const json truth = readJson(fs::path(ds) / "truth" / "robot.json");
+  double dt = 0;
+  for (int i = 0; i < 3; ++i)
+    dt += std::pow(out["camR_to_robot_base"]["T"][i].get<double>() - truth["camR_to_robot_base"]["T"][i].get<double>(), 2);
+  EXPECT_LT(std::sqrt(dt), 0.002);
+
+  // Drop pose 7 from the pose file: a clear error naming the file and the pair.
+  auto poses = readRobotPoses(ds + "/calib/tcp_poses.json");
+  ASSERT_TRUE(poses.ok());
+  poses->erase(7);
+  const std::string short_file = (d / "poses_missing.json").string();
+  ASSERT_TRUE(writeRobotPoses(*poses, short_file).ok());
+  auto bad = panelmark("calibrate robot --dataset " + ds + " --poses " + short_file + " --out " + (d / "robot2.json").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("poses_missing.json"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("no pose with index 7"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(d / "robot2.json"));
+  fs::remove_all(d);
+}
+
+TEST(CalibrateCli, WandSessionReportsSkippedFrames) {
+  const fs::path d = tempDir("wand");
+  const std::string ds = (d / "session").string();
+  ASSERT_EQ(panelmark("sim --scenario calib-wand --seed 4 --frames 36 --out " + ds).code, 0);
+  auto r = panelmark("calibrate wand --dataset " + ds + " --out " + (d / "rig.yml").string() + " --json " + (d / "rep.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json rep = readJson(d / "rep.json");
+  EXPECT_EQ(rep["skipped"].size(), 6u);  // 2 of every 12 frames hide an LED
+  EXPECT_NE(r.err.find("one LED hidden"), std::string::npos);
+  auto truth = readRigFile(ds + "/truth/rig.yml");
+  ASSERT_TRUE(truth.ok());
+  EXPECT_NEAR(rep["baseline_m"].get<double>(), truth->baseline(), 0.002);
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace pm::calib
