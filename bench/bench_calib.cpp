@@ -1,0 +1,71 @@
+// Calibration costs. The SLS link runs on-line for every panel (thesis 6.2.2: "a few
+// milliseconds"); the rest runs once at installation. Baseline in the same run: one Arun fit
+// on 10 points (the link's kernel), so the ratios are machine-independent.
+
+#include <random>
+
+#include <benchmark/benchmark.h>
+
+#include "engine/calib/sls_link.h"
+#include "engine/calib/view_rejection.h"
+#include "engine/geometry/rigid_motion.h"
+#include "engine/station/default_rigs.h"
+
+namespace {
+
+pm::Points3 cloud(long n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-0.5, 0.5);
+  pm::Points3 p(3, n);
+  for (long i = 0; i < n; ++i) p.col(i) << U(rng), U(rng), 1.4 + 0.1 * U(rng);
+  return p;
+}
+
+const pm::RigidTransform kQ{Eigen::AngleAxisd(0.3, pm::Vec3(0.1, 1, 0.2).normalized()).toRotationMatrix(),
+                            pm::Vec3(0.2, -0.1, 1.7)};
+
+void BM_Baseline_Arun10(benchmark::State& st) {
+  const auto a = cloud(10, 1);
+  const auto b = kQ.applyAll(a);
+  for (auto _ : st) benchmark::DoNotOptimize(pm::estimateRigidArun(a, b));
+}
+BENCHMARK(BM_Baseline_Arun10);
+
+void BM_SlsLinkArun10(benchmark::State& st) {
+  const auto a = cloud(10, 1);
+  const auto b = kQ.applyAll(a);
+  for (auto _ : st) benchmark::DoNotOptimize(pm::calib::estimateSlsLink(a, b));
+}
+BENCHMARK(BM_SlsLinkArun10);
+
+void BM_SlsLinkThreePoint10(benchmark::State& st) {
+  const auto a = cloud(10, 1);
+  const auto b = kQ.applyAll(a);
+  for (auto _ : st) benchmark::DoNotOptimize(pm::calib::estimateSlsLinkThreePoint(a, b));
+}
+BENCHMARK(BM_SlsLinkThreePoint10);
+
+void BM_SlsTriangulate10(benchmark::State& st) {
+  const auto rig = pm::defaultSlsRig();
+  const auto X = cloud(10, 2);
+  pm::Points2 l(2, 10), r(2, 10);
+  const auto to_rig = rig.right_to_left.inverse();
+  for (long i = 0; i < 10; ++i) {
+    l.col(i) = rig.left.project(X.col(i));
+    r.col(i) = rig.right.project(to_rig.apply(X.col(i)));
+  }
+  for (auto _ : st) benchmark::DoNotOptimize(pm::calib::triangulateSlsMfs(rig, l, r));
+}
+BENCHMARK(BM_SlsTriangulate10);
+
+// The robot calibration's amalgamated fit: 15 poses x 54 corners.
+void BM_RobotArun810(benchmark::State& st) {
+  const auto a = cloud(810, 3);
+  const auto b = kQ.applyAll(a);
+  for (auto _ : st) benchmark::DoNotOptimize(pm::estimateRigidArun(a, b));
+}
+BENCHMARK(BM_RobotArun810);
+
+}  // namespace
+
+BENCHMARK_MAIN();
