@@ -98,6 +98,18 @@ struct ChildProcess {
     c.out_fd = fds[0];
     return c;
   }
+  // Reads until the child has written at least one full line (or closed its stdout).
+  std::string readFirstLine() {
+    std::string s;
+    char buf[4096];
+    while (s.find('\n') == std::string::npos) {
+      const ssize_t n = ::read(out_fd, buf, sizeof buf);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      s.append(buf, static_cast<size_t>(n));
+    }
+    return s;
+  }
   // Everything the child wrote, up to its exit (or its death).
   std::string readAll() {
     std::string s;

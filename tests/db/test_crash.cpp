@@ -33,15 +33,16 @@ int64_t makeRun(const std::string& dir) {
 
 }  // namespace
 
-// 24 writer processes in a row, each killed with SIGKILL after a random 0-120 ms: before it
-// opened the store, mid-transaction, mid-checkpoint, between commit and report. After each
+// 24 writer processes in a row, each killed with SIGKILL at a random moment: every 4th one
+// 0-20 ms after it started (while it opens the store), the others 0-60 ms after their first
+// commit (mid-transaction, mid-checkpoint, between commit and report). After each
 // kill a fresh connection must find an intact file holding every frame the child reported
 // committed (it reports only after COMMIT returned), each with exactly the values written.
 TEST(StoreCrashSafety, SigkilledWriterNeverLosesCommittedFramesOrCorruptsTheFile) {
   ScratchDir d;
   const int64_t run = makeRun(d.path());
   std::mt19937 rng(20261212);
-  std::uniform_int_distribution<int> delay_ms(0, 120);
+  std::uniform_int_distribution<int> startup_delay_us(0, 20000), running_delay_us(0, 60000);
   constexpr int kKills = 24;
   int64_t next = 0;
   size_t total_reported = 0;
@@ -54,9 +55,15 @@ TEST(StoreCrashSafety, SigkilledWriterNeverLosesCommittedFramesOrCorruptsTheFile
                                       "--start", std::to_string(next), "--batch", "8", "--interval-ms", "2",
                                       "--pace-us", k % 2 ? "0" : "200"});
     ASSERT_GT(child.pid, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    std::string out;
+    if (k % 4 == 0) {
+      std::this_thread::sleep_for(std::chrono::microseconds(startup_delay_us(rng)));
+    } else {
+      out = child.readFirstLine();
+      std::this_thread::sleep_for(std::chrono::microseconds(running_delay_us(rng)));
+    }
     ::kill(child.pid, SIGKILL);
-    const std::string out = child.readAll();
+    out += child.readAll();
     const int status = child.wait();
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "child ended by itself: " << out;
     ASSERT_EQ(out.find("ERROR"), std::string::npos) << out;
@@ -90,9 +97,9 @@ TEST(StoreCrashSafety, SigkilledWriterNeverLosesCommittedFramesOrCorruptsTheFile
               static_cast<int64_t>(stored.size()));  // one event per frame, same transaction
     next = static_cast<int64_t>(stored.size());
   }
-  // Not a vacuous pass: most children got frames committed before they died.
-  EXPECT_GE(kills_with_commits, kKills / 2);
-  EXPECT_GT(total_reported, 1000u);
+  // Not a vacuous pass: the children killed while running had committed frames.
+  EXPECT_GE(kills_with_commits, kKills * 3 / 4);
+  EXPECT_GT(total_reported, static_cast<size_t>(kKills));
   RecordProperty("kills", kKills);
   RecordProperty("frames_committed", static_cast<int>(next));
   std::printf("crash test: %d SIGKILLs, %d with commits, %lld frames on disk\n", kKills, kills_with_commits,
