@@ -63,6 +63,15 @@ TEST(SimSessions, StereoFocalWithinPointTwoPercentBaselineWithinOneMillimetre) {
   EXPECT_LT(std::abs(efyl), 0.002);
   EXPECT_LT(std::abs(efyr), 0.002);
   EXPECT_LT(std::abs(eb), 0.001);
+  // The per-camera intrinsics held fixed in the joint stage: the same acceptance.
+  StereoCalibrationOptions fixed;
+  fixed.refine_intrinsics = false;
+  auto f = calibrateStereo(pairs->left, pairs->right, s->board, fixed);
+  ASSERT_TRUE(f.ok()) << f.message();
+  EXPECT_EQ(f->rig.left.K, f->left_mono.camera.K);
+  std::printf("calib-stereo, intrinsics fixed: baseline err %.3f mm, rms %.3f px\n",
+              1e3 * (f->rig.baseline() - truth->baseline()), f->rms_stereo_px);
+  EXPECT_LT(std::abs(f->rig.baseline() - truth->baseline()), 0.001);
   fs::remove_all(dir);
 }
 
