@@ -40,6 +40,8 @@ Expected<EvaluationReport> evaluateTrackResult(const TrackResult& result, const 
   rep.min_mf_count = result.mf_count;
   Columns<2> c2[2][2];  // [view][hidden]
   Columns<3> c3, ctrans, cT, ctransfer;
+  Columns<2> cdrift;
+  std::vector<Vec2> offset0[2];
   double rot_sq = 0.0;
   const TrackFrameResult* prev = nullptr;
   const TruthFrame* prev_truth = nullptr;
@@ -57,6 +59,7 @@ Expected<EvaluationReport> evaluateTrackResult(const TrackResult& result, const 
     ++rep.frames_scored;
     int present = 0;
     double last_max = 0.0;
+    const bool first = offset0[0].empty();
     for (size_t i = 0; i < n; ++i) {
       for (int v = 0; v < 2; ++v) {
         const Vec2& e = v == 0 ? f.mf_left[i] : f.mf_right[i];
@@ -64,6 +67,8 @@ Expected<EvaluationReport> evaluateTrackResult(const TrackResult& result, const 
         const auto& vis = v == 0 ? t.visible_left : t.visible_right;
         const bool hidden = i < vis.size() && !vis[i];
         c2[v][hidden].add(e, g);
+        if (first) offset0[v].push_back(e - g);
+        else if (i < offset0[v].size()) cdrift.add(e - g - offset0[v][i], Vec2::Zero());
         if (!hidden && e.allFinite()) last_max = std::max(last_max, (e - g).norm());
       }
       if (f.mf_left[i].allFinite() && f.mf_right[i].allFinite()) ++present;
@@ -106,6 +111,7 @@ Expected<EvaluationReport> evaluateTrackResult(const TrackResult& result, const 
   rep.both.visible = all[0].errors();
   rep.both.hidden = all[1].errors();
   rep.mf_3d = c3.errors();
+  rep.drift = cdrift.errors();
   rep.translation = ctrans.errors();
   rep.motion_T = cT.errors();
   rep.transfer = ctransfer.errors();

@@ -26,6 +26,9 @@ struct EvaluationReport {
   std::optional<int> detected_frame;
   MfErrors2D left, right, both;     // pixels
   double last_frame_visible_max_px = 0.0;  // drift criterion: max visible error, last frame
+  // Tracker-only drift: growth of each MF's 2D error (both views) since the first scored frame
+  // (the re-initialization), which removes the set-up/re-initialization offset.
+  AxisErrors<2> drift;
   AxisErrors<3> mf_3d;              // metres, CamR
   // Inter-frame translation of the panel: where the estimated vs the true motion moves the true
   // previous MF centroid (independent of where CamR's origin is; T itself mixes in the rotation

@@ -46,6 +46,7 @@ int runEval(const Args& a) {
       {"mf_2d_left_px", errors2d(r.left)},
       {"mf_2d_right_px", errors2d(r.right)},
       {"last_frame_visible_max_px", r.last_frame_visible_max_px},
+      {"mf_2d_drift_px", axis(r.drift)},
       {"mf_3d_m", axis(r.mf_3d)},
       {"translation_m", axis(r.translation)},
       {"motion_T_m", axis(r.motion_T)},
@@ -58,7 +59,8 @@ int runEval(const Args& a) {
   std::printf("MF 2D visible: RMSE %.3f px, max %.3f px (%ld); hidden: RMSE %.3f px, max %.3f px (%ld)\n",
               r.both.visible.rmse_norm, r.both.visible.max_norm, r.both.visible.count,
               r.both.hidden.rmse_norm, r.both.hidden.max_norm, r.both.hidden.count);
-  std::printf("last frame visible max %.3f px\n", r.last_frame_visible_max_px);
+  std::printf("last frame visible max %.3f px; drift since re-init: RMSE %.3f px, max %.3f px\n",
+              r.last_frame_visible_max_px, r.drift.rmse_norm, r.drift.max_norm);
   std::printf("MF 3D RMSE X %.2f Y %.2f Z %.2f mm, max |e| X %.2f Y %.2f Z %.2f mm\n",
               r.mf_3d.rmse.x() * 1e3, r.mf_3d.rmse.y() * 1e3, r.mf_3d.rmse.z() * 1e3,
               r.mf_3d.max_abs.x() * 1e3, r.mf_3d.max_abs.y() * 1e3, r.mf_3d.max_abs.z() * 1e3);
