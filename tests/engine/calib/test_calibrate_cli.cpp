@@ -128,8 +128,9 @@ TEST(CalibrateCli, RobotSessionAndAMissingPose) {
   const fs::path d = tempDir("robot");
   const std::string ds = (d / "session").string();
   ASSERT_EQ(panelmark("sim --scenario calib-robot --seed 2 --out " + ds).code, 0);
+  const std::string store = (d / "store").string();
   auto r = panelmark("calibrate robot --dataset " + ds + " --out " + (d / "robot.json").string() + " --json " +
-                     (d / "rep.json").string());
+                     (d / "rep.json").string() + " --store " + store);
   ASSERT_EQ(r.code, 0) << r.err;
   const json rep = readJson(d / "rep.json");
   ASSERT_EQ(rep["methods"].size(), 3u);
@@ -148,11 +149,20 @@ TEST(CalibrateCli, RobotSessionAndAMissingPose) {
   poses->erase(7);
   const std::string short_file = (d / "poses_missing.json").string();
   ASSERT_TRUE(writeRobotPoses(*poses, short_file).ok());
-  auto bad = panelmark("calibrate robot --dataset " + ds + " --poses " + short_file + " --out " + (d / "robot2.json").string());
+  auto bad = panelmark("calibrate robot --dataset " + ds + " --poses " + short_file + " --out " +
+                       (d / "robot2.json").string() + " --store " + store);
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("poses_missing.json"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("no pose with index 7"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(d / "robot2.json"));
+  auto s = db::Store::open(store, db::OpenMode::ReadOnly);
+  ASSERT_TRUE(s.ok()) << s.message();
+  auto all = s->listCalibrations();
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->size(), 1u);  // the failed run added nothing
+  auto active = s->activeCalibration(db::kCalibHandEye);
+  ASSERT_TRUE(active.ok() && active->has_value());
+  EXPECT_EQ((*active)->id, rep["store"]["calibration_id"].get<int64_t>());
   fs::remove_all(d);
 }
 
