@@ -37,6 +37,11 @@ add_subdirectory(db)
 add_subdirectory(apps)
 
 if(PANELMARK_BUILD_GUI)
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets Charts LinguistTools Test)
+  find_package(MPI COMPONENTS C)  # Debian's VTK::mpi links MPI::MPI_C: find it before VTK
+  find_package(VTK 9.1 REQUIRED COMPONENTS
+    CommonCore CommonDataModel RenderingCore RenderingOpenGL2 RenderingFreeType
+    InteractionStyle RenderingAnnotation FiltersSources FiltersCore)
   add_subdirectory(gui)
 endif()
 

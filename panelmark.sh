@@ -73,7 +73,12 @@ case "$cmd" in
     configure_and_build
     log "running tests"
     cd "$BUILD_DIR"
-    ctest --output-on-failure -j "$JOBS" "$@"
+    if [[ -z ${DISPLAY:-} ]]; then
+      # GUI tests need an X server: a private Xvfb for this run (Mesa llvmpipe renders GL).
+      xvfb-run -a -s "-screen 0 1600x1200x24" ctest --output-on-failure -j "$JOBS" "$@"
+    else
+      ctest --output-on-failure -j "$JOBS" "$@"
+    fi
     ;;
   *)
     echo "usage: $0 demo|test|build" >&2

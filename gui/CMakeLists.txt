@@ -1,10 +1,6 @@
 # The Qt6 desktop application. Debian's VTK Qt module is built for Qt5, so VTK is hosted by our
 # own QOpenGLWidget bridge (vtk/vtk_view_widget.*), never by QVTKOpenGLNativeWidget.
-find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets Charts LinguistTools Test)
-find_package(MPI COMPONENTS C)  # Debian's VTK::mpi links MPI::MPI_C: find it before VTK
-find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel RenderingCore RenderingOpenGL2 RenderingFreeType
-  InteractionStyle RenderingAnnotation FiltersSources FiltersCore)
+# Qt6 and VTK are found in the top-level CMakeLists.txt (the GUI tests need them too).
 
 set(CMAKE_AUTOMOC ON)
 

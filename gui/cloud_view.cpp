@@ -79,7 +79,9 @@ void CloudView::setTrajectory(const std::vector<Points3>& trajectory) {
     cam->SetFocalPoint(cx, cy, cz);
     cam->SetPosition(cx - 0.8, cy - 1.2, cz - 3.0);
     cam->SetViewUp(0, -1, 0);
-    renderer()->ResetCamera();
+    // Frame the panel, not the CamR axes 3 m away.
+    b[0] -= 0.1; b[1] += 0.1; b[2] -= 0.1; b[3] += 0.1; b[4] -= 0.1; b[5] += 0.1;
+    renderer()->ResetCamera(b);
     camera_set_ = true;
   }
   update();

@@ -5,3 +5,6 @@ foreach(dir engine/geometry engine/dataset engine/sim engine/calib engine/tracki
     add_subdirectory(${dir})
   endif()
 endforeach()
+if(PANELMARK_BUILD_GUI)
+  add_subdirectory(gui)
+endif()

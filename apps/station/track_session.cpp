@@ -175,7 +175,7 @@ Expected<TrackSessionSummary> runTrackSession(const TrackSessionRequest& req,
   }
   if (summary.result.detected_frame) info["detected_frame"] = *summary.result.detected_frame;
   summary.result.run_id = *run_id;
-  summary.status = stopped ? "stopped" : db::kRunCompleted;
+  summary.status = stopped ? db::kRunAborted : db::kRunCompleted;
   if (auto s = store->finishRun(*run_id, summary.status, info.dump()); !s) return s.error();
   return summary;
 }

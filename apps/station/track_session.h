@@ -27,7 +27,7 @@ using TrackObserver = std::function<bool(const TrackFrameResult& frame, int fram
 struct TrackSessionSummary {
   TrackResult result;
   long long run_id = 0;
-  std::string status;        // "completed" or "stopped"
+  std::string status;        // "completed", or "aborted" when the observer stopped it
   int frames_processed = 0;
   int frames_skipped = 0;
 };
