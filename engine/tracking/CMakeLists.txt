@@ -26,4 +26,5 @@ target_sources(pm_engine PRIVATE
   track_result.cpp
   evaluation.cpp
   track_pipeline.cpp
+  tracking_options_json.cpp
 )

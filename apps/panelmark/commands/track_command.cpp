@@ -1,7 +1,9 @@
 // panelmark track: detection -> re-initialization -> tracking over a dataset's frames, stored as
 // a run in the station store (frames and supervision events via the batching RunRecorder).
 
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <memory>
 
 #include "apps/panelmark/commands/commands.h"
@@ -10,6 +12,7 @@
 #include "db/store.h"
 #include "engine/tracking/initialization_folder.h"
 #include "engine/tracking/track_pipeline.h"
+#include "engine/tracking/tracking_options_json.h"
 
 namespace pm::cli {
 namespace {
@@ -49,7 +52,19 @@ int runTrack(const Args& a) {
   TrackPipelineOptions options;
   options.detection = folder->config.detection;
   options.reinitialization = folder->config.reinitialization;
-  options.tracking.supervision = !a.has("no-supervision");
+  auto tracking = trackingOptionsFromJson(folder->config.tracking_json,
+                                          "panel type '" + name + "' tracking options");
+  if (!tracking) return fail(tracking.message());
+  options.tracking = *tracking;
+  if (a.has("tracking-options")) {
+    std::ifstream in(a.get("tracking-options"));
+    if (!in) return fail("cannot read tracking options file '" + a.get("tracking-options") + "'");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto o = trackingOptionsFromJson(text, a.get("tracking-options"));
+    if (!o) return fail(o.message());
+    options.tracking = *o;
+  }
+  if (a.has("no-supervision")) options.tracking.supervision = false;
 
   db::RunRecord run;
   run.panel_type_id = (*rec)->id;
@@ -125,6 +140,7 @@ Command makeTrackCommand() {
                   {"panel-type", "NAME", "panel type set up in the store", false, true},
                   {"dataset", "DIR", "dataset folder (frames/, calib/)", false, true},
                   {"no-supervision", "", "plain pyramidal LK (no coarse/fine supervision)"},
+                  {"tracking-options", "FILE", "tracking options JSON (default: the panel type's)"},
                   {"json", "FILE", "write the tracking result (docs/formats.md)"}},
       .details = "Frames that are missing, unreadable or of the wrong size are logged and skipped.",
       .run = runTrack};
