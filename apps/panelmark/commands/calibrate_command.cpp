@@ -155,9 +155,23 @@ int finish(const Args& a, const std::string& kind, const std::string& out_file, 
 
 int runIntrinsics(const Args& a) {
   const std::string path = kPath + " intrinsics";
-  auto board = boardFrom(a);
+  Expected<std::vector<std::string>> files = std::vector<std::string>{};
+  Expected<BoardSpec> board = boardFrom(a);
+  if (a.has("dataset")) {
+    // One camera of a recorded checkerboard session (calib-stereo or calib-robot).
+    auto s = readCalibrationSession(a.get("dataset"));
+    if (!s) return fail(s.message());
+    if (!s->has_board) return fail("--dataset " + a.get("dataset") + ": a '" + s->name + "' session has no checkerboard");
+    const std::string cam = a.get("camera");
+    if (cam != "left" && cam != "right") return usageError(path, "--camera must be left or right");
+    files = cam == "left" ? s->left : s->right;
+    if (!a.has("board")) board = s->board;
+  } else if (a.has("images")) {
+    files = expandGlob(a.get("images"), "images");
+  } else {
+    return usageError(path, "give --images GLOB or --dataset DIR");
+  }
   if (!board) return usageError(path, board.message());
-  auto files = expandGlob(a.get("images"), "images");
   if (!files) return fail(files.message());
   std::vector<BoardDetection> views;
   std::vector<RejectedView> not_found;
@@ -450,7 +464,9 @@ const Option kRight{"right", "GLOB", "CamR images (quoted pattern, sorted)"};
 Command makeCalibrateCommand() {
   Command intrinsics{.name = "intrinsics",
                      .summary = "One camera's intrinsics from checkerboard views (Zhang).",
-                     .options = common({{"images", "GLOB", "checkerboard images (quoted pattern)", false, true},
+                     .options = common({{"images", "GLOB", "checkerboard images (quoted pattern)"},
+                                        kDataset,
+                                        {"camera", "left|right", "with --dataset: which camera", false, false, "left"},
                                         {"board", "COLSxROWS", "checkerboard inner corners", false, false, "9x6"},
                                         kSquare,
                                         {"name", "NAME", "camera name stored in the file", false, false, "camera"},
