@@ -5,9 +5,10 @@
 //       committed indices to stdout, one per line (so a parent that kills it knows what is on
 //       disk). On a write error prints "ERROR <message>" and exits 3. --fsize-limit sets
 //       RLIMIT_FSIZE (SIGXFSZ ignored) so that writes fail with EFBIG as on a full disk.
-//   list --store DIR --ms T [--readonly]
-//       opens the store and lists runs (with frame counts) in a loop for T ms; any error is
-//       printed as "ERROR <message>" and exits 3; else prints the number of listings.
+//   list --store DIR --ms T [--readonly] [--write]
+//       opens the store and lists runs (with frame counts) in a loop for T ms; with --write it
+//       also changes the configuration each time (a second writer, like the GUI during a run).
+//       Any error is printed as "ERROR <message>" and exits 3; else prints the number of listings.
 
 #include <sys/resource.h>
 #include <unistd.h>
@@ -98,6 +99,13 @@ int list(std::map<std::string, std::string>& a) {
           writeAll(1, "ERROR " + n.message() + "\n");
           return 3;
         }
+      if (a.count("write"))
+        if (auto w = store->upsertPanelType({.name = "door", .init_folder = "init/door", .mf_count = 10,
+                                             .options_json = "{\"listing\":" + std::to_string(listings) + "}"});
+            !w) {
+          writeAll(1, "ERROR " + w.message() + "\n");
+          return 3;
+        }
       ++listings;
     }
   }
@@ -114,7 +122,7 @@ int main(int argc, char** argv) {
     std::string k = argv[i];
     if (k.rfind("--", 0) != 0) return 2;
     k = k.substr(2);
-    if (k == "readonly") a[k] = std::string(1, '1');  // GCC 12 -Wrestrict false positive on = "1"
+    if (k == "readonly" || k == "write") a[k] = std::string(1, '1');  // GCC 12 -Wrestrict false positive on = "1"
     else if (i + 1 < argc) a[k] = argv[++i];
     else return 2;
   }

@@ -107,7 +107,8 @@ TEST(StoreCrashSafety, SigkilledWriterNeverLosesCommittedFramesOrCorruptsTheFile
 }
 
 // Two reader processes (one read-only, one read-write, each reopening the store as the CLI
-// would) list runs for 1.5 s while a writer commits every frame on its own (one every ~0.4 ms).
+// would) list runs for 1.5 s while a writer commits every frame on its own (one every ~0.4 ms);
+// the read-write one also updates a panel type each time, so two writers contend for the lock.
 TEST(StoreConcurrency, ReadersListRunsWhileAWriterAppendsWithoutLockErrors) {
   ScratchDir d;
   const int64_t run = makeRun(d.path());
@@ -115,7 +116,7 @@ TEST(StoreConcurrency, ReadersListRunsWhileAWriterAppendsWithoutLockErrors) {
                                      "--start", "0", "--count", "3000", "--batch", "1", "--interval-ms", "1",
                                      "--pace-us", "400"});
   auto ro = ChildProcess::spawn({writerExe(), "list", "--store", d.path(), "--ms", "1500", "--readonly"});
-  auto rw = ChildProcess::spawn({writerExe(), "list", "--store", d.path(), "--ms", "1500"});
+  auto rw = ChildProcess::spawn({writerExe(), "list", "--store", d.path(), "--ms", "1500", "--write"});
   const std::string ro_out = ro.readAll(), rw_out = rw.readAll();
   const int ro_status = ro.wait(), rw_status = rw.wait();
   const std::string w_out = writer.readAll();
@@ -125,12 +126,17 @@ TEST(StoreConcurrency, ReadersListRunsWhileAWriterAppendsWithoutLockErrors) {
   EXPECT_TRUE(WIFEXITED(w_status) && WEXITSTATUS(w_status) == 0) << w_out.substr(w_out.size() > 300 ? w_out.size() - 300 : 0);
   EXPECT_EQ(ro_out.find("locked"), std::string::npos);
   EXPECT_EQ(rw_out.find("locked"), std::string::npos);
-  // The readers really ran alongside the writer.
+  // The readers really ran alongside the writer. The second writer gets the lock between the
+  // recorder's commits through SQLite's polling busy handler (sleeps of up to 100 ms), so it
+  // completes fewer rounds; what matters is that none failed.
   EXPECT_GT(std::atol(ro_out.c_str()), 10);
-  EXPECT_GT(std::atol(rw_out.c_str()), 10);
+  EXPECT_GE(std::atol(rw_out.c_str()), 1);
   auto s = Store::open(d.path(), OpenMode::ReadOnly);
   ASSERT_TRUE(s.ok());
   EXPECT_EQ(*s->frameCount(run), 3000);
+  auto audit = s->audit();
+  ASSERT_TRUE(audit.ok());
+  EXPECT_GE(static_cast<long>(audit->size()), std::atol(rw_out.c_str()));  // every config write landed
   std::printf("concurrency: %ld read-only and %ld read-write listings during the writes\n",
               std::atol(ro_out.c_str()), std::atol(rw_out.c_str()));
 }
