@@ -75,6 +75,14 @@ TEST(StoreCrashSafety, SigkilledWriterNeverLosesCommittedFramesOrCorruptsTheFile
     total_reported += reported.size();
     if (!reported.empty()) ++kills_with_commits;
 
+    {
+      // What 'panelmark db list' does right after a crash: a read-only connection first.
+      auto ro = Store::open(d.path(), OpenMode::ReadOnly);
+      ASSERT_TRUE(ro.ok()) << ro.message();
+      auto n = ro->frameCount(run);
+      ASSERT_TRUE(n.ok()) << n.message();
+      ASSERT_GE(*n, static_cast<int64_t>(reported.size()));
+    }
     auto s = Store::open(d.path(), OpenMode::ReadWrite);  // recovers the WAL like any reopen
     ASSERT_TRUE(s.ok()) << s.message();
     auto ic = s->database().prepare("PRAGMA integrity_check");
