@@ -66,4 +66,12 @@ void BM_Setup(benchmark::State& st) {
 BENCHMARK(BM_Setup)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-BENCHMARK_MAIN();
+// One core, as the targets are stated (OpenCV would otherwise spread LK over threads).
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

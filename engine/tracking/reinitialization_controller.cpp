@@ -5,6 +5,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "engine/tracking/coarse_gate.h"
 #include "engine/tracking/lk_registration.h"
@@ -75,6 +76,97 @@ bool fitAlignment(const std::vector<Vec2>& from, const std::vector<Vec2>& to,
   return true;
 }
 
+// Coarse multi-scale search (ReinitializationOptions::coarse_search): the init frame's MF region,
+// scaled by s and foreshortened in x by c about the MFs' centroid, is located in the current
+// frame by normalized cross-correlation at reduced resolution. Returns init -> current as H.
+Mat3 searchAlignment(const cv::Mat& init, const cv::Mat& cur, const std::vector<Vec2>& mfs,
+                     const ReinitializationOptions& o) {
+  const double f = o.search_resolution;
+  cv::Mat si, sc;
+  cv::resize(init, si, cv::Size(), f, f, cv::INTER_AREA);
+  cv::resize(cur, sc, cv::Size(), f, f, cv::INTER_AREA);
+  Vec2 c = Vec2::Zero();
+  for (const auto& m : mfs) c += m;
+  c /= static_cast<double>(mfs.size());
+  const cv::Rect roi = mfRoi(mfs, o.search_margin_px, init.size());
+  double best = -2.0;
+  Mat3 best_h = Mat3::Identity();
+  const int ns = std::max(1, o.search_scale_steps), nc = std::max(1, o.search_foreshortening_steps);
+  for (int is = 0; is < ns; ++is) {
+    const double s = ns == 1 ? 1.0 : o.search_scale_min + (o.search_scale_max - o.search_scale_min) * is / (ns - 1);
+    for (int ic = 0; ic < nc; ++ic) {
+      const double k = nc == 1 ? 1.0 : o.search_foreshortening_min + (1.0 - o.search_foreshortening_min) * ic / (nc - 1);
+      // Full-res affine about the centroid: x' = diag(s k, s) (x - c) + c.
+      Mat3 A = Mat3::Identity();
+      A(0, 0) = s * k; A(1, 1) = s;
+      A(0, 2) = c.x() - s * k * c.x(); A(1, 2) = c.y() - s * c.y();
+      // The transformed ROI box in the small image is the template.
+      const Vec2 p0 = (A * Vec2(roi.x, roi.y).homogeneous()).hnormalized() * f;
+      const Vec2 p1 = (A * Vec2(roi.x + roi.width, roi.y + roi.height).homogeneous()).hnormalized() * f;
+      const cv::Rect box(cv::Point(static_cast<int>(std::floor(p0.x())), static_cast<int>(std::floor(p0.y()))),
+                         cv::Point(static_cast<int>(std::ceil(p1.x())), static_cast<int>(std::ceil(p1.y()))));
+      cv::Mat M = (cv::Mat_<double>(2, 3) << A(0, 0), 0, A(0, 2) * f, 0, A(1, 1), A(1, 2) * f);
+      cv::Mat warped;
+      cv::warpAffine(si, warped, M, si.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      const cv::Rect tb = box & cv::Rect(0, 0, warped.cols, warped.rows);
+      if (tb.width < 8 || tb.height < 8) continue;
+      const int r = static_cast<int>(std::ceil(o.search_radius_px * f));
+      const cv::Rect area = cv::Rect(tb.x - r, tb.y - r, tb.width + 2 * r, tb.height + 2 * r) &
+                            cv::Rect(0, 0, sc.cols, sc.rows);
+      if (area.width < tb.width || area.height < tb.height) continue;
+      cv::Mat score;
+      cv::matchTemplate(sc(area), warped(tb), score, cv::TM_CCOEFF_NORMED);
+      double mx;
+      cv::Point loc;
+      cv::minMaxLoc(score, nullptr, &mx, nullptr, &loc);
+      if (mx > best) {
+        best = mx;
+        Mat3 T = Mat3::Identity();
+        T(0, 2) = (area.x + loc.x - tb.x) / f;
+        T(1, 2) = (area.y + loc.y - tb.y) / f;
+        best_h = T * A;
+      }
+    }
+  }
+  return best_h;
+}
+
+// ECC refinement of an init -> current homography over the MFs' region (see options).
+Mat3 eccRefine(const cv::Mat& init, const cv::Mat& cur, const std::vector<Vec2>& mfs, const Mat3& H,
+               const ReinitializationOptions& o, double f) {
+  cv::Mat si = init, sc = cur;
+  if (f != 1.0) {
+    cv::resize(init, si, cv::Size(), f, f, cv::INTER_AREA);
+    cv::resize(cur, sc, cv::Size(), f, f, cv::INTER_AREA);
+  }
+  const cv::Rect roi = mfRoi(mfs, o.search_margin_px, init.size());
+  cv::Mat mask = cv::Mat::zeros(si.size(), CV_8U);
+  const cv::Rect sroi(static_cast<int>(roi.x * f), static_cast<int>(roi.y * f), static_cast<int>(roi.width * f),
+                      static_cast<int>(roi.height * f));
+  mask(sroi & cv::Rect(0, 0, si.cols, si.rows)).setTo(255);
+  Mat3 S = Mat3::Identity();
+  S(0, 0) = S(1, 1) = f;
+  const Mat3 Hs = S * H * S.inverse();
+  cv::Mat w(3, 3, CV_32F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) w.at<float>(r, c) = static_cast<float>(Hs(r, c) / Hs(2, 2));
+  try {
+    cv::findTransformECC(si, sc, w, cv::MOTION_HOMOGRAPHY,
+                         cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, o.ecc_iterations, o.ecc_epsilon),
+                         mask, 3);
+  } catch (const cv::Exception&) {
+    return H;  // did not converge: keep the search's estimate
+  }
+  Mat3 R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = w.at<float>(r, c);
+  R = S.inverse() * R * S;
+  // A converged ECC must stay near the search's answer (the search radius bounds the motion).
+  for (const auto& m : mfs)
+    if ((applyH(R, m) - applyH(H, m)).norm() > o.search_radius_px) return H;
+  return R / R(2, 2);
+}
+
 struct ViewRegistration {
   std::vector<Vec2> points;     // gated, before Shi-Tomasi
   std::vector<Vec2> reference;  // topology the gate checked against
@@ -91,28 +183,36 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
                                         std::vector<SupervisionEvent>* events) {
   const size_t n = init_mfs.size();
   const char* name = viewName(view);
-  LkMatches m = trackLk(init, cur, init_mfs, o.registration_lk);
   const auto count = [](const std::vector<bool>& v) { return std::count(v.begin(), v.end(), true); };
   ViewRegistration out;
+  LkMatches m;
   std::vector<Vec2> from = init_mfs;      // where the matches start, in the frame they are from
   std::vector<Vec2> reference = init_mfs;
-  if (o.coarse_alignment) {
-    for (int it = 0; it < o.alignment_iterations; ++it) {
-      // The fit uses matches in current-frame pixels against init-frame MFs.
-      Mat3 H;
-      if (!fitAlignment(init_mfs, m.points, m.valid, o, H)) {
-        return makeError(std::string("re-initialization: no MF of the ") + name +
-                         " view could be registered to the current frame (" +
-                         std::to_string(count(m.valid)) + " of " + std::to_string(n) + " matched)");
+  if (!o.coarse_alignment) {
+    m = trackLk(init, cur, init_mfs, o.registration_lk);  // the thesis' plain registration
+  } else {
+    Mat3 H = o.coarse_search ? searchAlignment(init, cur, init_mfs, o) : Mat3::Identity();
+    if (o.ecc_refinement) {
+      // Coarse to fine: at the reduced resolution, then at full resolution.
+      H = eccRefine(init, cur, init_mfs, H, o, o.ecc_resolution);
+      H = eccRefine(init, cur, init_mfs, H, o, 1.0);
+    }
+    for (int it = 0; it <= o.alignment_iterations; ++it) {
+      if (it > 0) {
+        // Re-fit the init -> current mapping to the matches of the previous pass.
+        Mat3 Hn;
+        if (fitAlignment(init_mfs, m.points, m.valid, o, Hn)) H = Hn;
+        else if (count(m.valid) == 0 && !o.coarse_search)
+          return makeError(std::string("re-initialization: no MF of the ") + name +
+                           " view could be registered to the current frame");
       }
-      out.H = H;
       std::vector<Vec2> pred(n);
       for (size_t i = 0; i < n; ++i) pred[i] = applyH(H, init_mfs[i]);
       const cv::Rect roi = mfRoi(pred, o.alignment_margin_px, cur.size());
       if (roi.area() == 0)
         return makeError(std::string("re-initialization: the ") + name +
                          " alignment moves every MF out of the image");
-      Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
+      Mat3 T = Mat3::Identity();
       T(0, 2) = -roi.x;
       T(1, 2) = -roi.y;
       cv::Mat Hcv(3, 3, CV_64F);
@@ -124,11 +224,13 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
       const Vec2 off(roi.x, roi.y);
       std::vector<Vec2> local(n);
       for (size_t i = 0; i < n; ++i) local[i] = pred[i] - off;
-      LkMatches m2 = trackLk(warped, cur(roi), local, o.refine_lk, local);
-      for (size_t i = 0; i < n; ++i) m2.points[i] += off;
-      m = std::move(m2);
+      // After the search the residual motion is small; without it the first pass is the
+      // registration LK (thesis parameters).
+      m = trackLk(warped, cur(roi), local, it == 0 && !o.coarse_search ? o.registration_lk : o.refine_lk, local);
+      for (size_t i = 0; i < n; ++i) m.points[i] += off;
       from = pred;
       reference = pred;
+      out.H = H;
     }
   }
   for (size_t i = 0; i < n; ++i)

@@ -91,7 +91,27 @@ struct ReinitializationOptions {
   int alignment_min_inliers = 4;     // a homography needs 4 points; fewer -> affine, then none
   int alignment_iterations = 2;      // fit -> warp -> LK, repeated: the 2nd fit uses better matches
   int alignment_margin_px = 40;      // warped region = MFs' box grown by this (LK pyramid context)
-  LkOptions refine_lk{.pyramid_levels = 3, .window_px = 7};  // second pass, small residual motion
+  // Before any LK: a coarse multi-scale search of the init frame's MF region in the current frame
+  // (normalized cross-correlation at reduced resolution over scales x foreshortenings), because at
+  // theta_Y = +-30 deg, dz = +-45 cm the MFs move ~50 px with ~17% scale change and a 7x7 LK
+  // window no longer matches the init appearance (simulator: 0 of 10 MFs registered).
+  bool coarse_search = true;
+  double search_resolution = 0.25;   // image scale of the search (a 4x reduced pyramid level)
+  double search_radius_px = 96.0;    // translation searched around the init position (full res)
+  double search_scale_min = 0.82, search_scale_max = 1.22;  // dz in [-45, 45] cm at 3.1 m: 0.87..1.17
+  int search_scale_steps = 6;
+  double search_foreshortening_min = 0.84;  // cos(30 deg) = 0.87, plus margin
+  int search_foreshortening_steps = 3;
+  int search_margin_px = 16;         // template = MFs' box grown by this (full res)
+  // Then the search's affine is refined to a homography (the keystone of a turned panel) by
+  // enhanced correlation (ECC, Evangelidis & Psarakis 2008) of the MF region at reduced resolution.
+  bool ecc_refinement = true;
+  double ecc_resolution = 0.5;
+  int ecc_iterations = 60;
+  double ecc_epsilon = 1e-5;
+  // LK from the warped init frame: the residual motion after alignment is ~10 px at most, which 4
+  // levels cover (the ROI-sized images are too small for 7).
+  LkOptions refine_lk{.pyramid_levels = 4, .window_px = 7};
   CoarseGateOptions gate;            // same thresholds as 5.4.3.1 (5.4.3.2)
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.

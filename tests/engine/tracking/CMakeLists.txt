@@ -10,5 +10,6 @@ panelmark_test(test_tracking
 panelmark_test(test_setup
   SOURCES
     test_setup.cpp
+    test_setup_sim.cpp
   LIBS pm_engine
   LABELS engine)
