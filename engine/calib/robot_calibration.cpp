@@ -72,7 +72,7 @@ Expected<RobotCalibrationResult> calibrateRobot(const StereoRig& rig,
       sampsonCorrect(F, xl, xr, o.sampson_iterations);
       epi_after += std::abs(epipolarResidual(F, xl, xr));
       shift += 0.5 * ((xl - xl0).norm() + (xr - xr0).norm());
-      auto X = triangulateLinear(rig, xl, xr);
+      auto X = triangulate(rig, xl, xr, o.triangulation);
       if (!X) return makeError(obs[k].left.source + ": corner " + std::to_string(i) + ": " + X.message());
       cam[k].col(i) = *X;
     }

@@ -18,12 +18,15 @@
 #include "engine/calib/view_rejection.h"
 #include "engine/geometry/error_measures.h"
 #include "engine/geometry/stereo_rig.h"
+#include "engine/geometry/triangulation.h"
 
 namespace pm::calib {
 
 struct RobotCalibrationOptions {
   double board_offset_m = 0.0;   // along the tool Z
   int sampson_iterations = 2;    // thesis 6.2.1 applies the correction twice
+  // Thesis 6.2.1's text uses linear triangulation, its Fig. 6.4 the mid-point: both offered.
+  TriangulationMethod triangulation = TriangulationMethod::Linear;
   int min_poses = 3;             // Arun needs one non-degenerate set; 3 poses give rotation diversity for the comparisons
 };
 

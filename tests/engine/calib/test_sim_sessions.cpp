@@ -131,6 +131,15 @@ TEST(SimSessions, RobotWithinTwoMillimetresAndATenthOfADegree) {
   EXPECT_LT(e.translation_m, 0.002);
   EXPECT_LT(e.rotation_deg, 0.1);
   EXPECT_LT(r->epipolar_residual_after, r->epipolar_residual_before * 1e-3);
+  // After Sampson the two rays meet, so the mid-point and the linear DLT agree closely.
+  RobotCalibrationOptions mid = o;
+  mid.triangulation = TriangulationMethod::MidPoint;
+  auto m = calibrateRobot(*rig, obs, *poses, s->board, mid);
+  ASSERT_TRUE(m.ok()) << m.message();
+  const auto em = compareTransforms(m->arun.camR_to_base, truth);
+  std::printf("calib-robot mid-point triangulation: translation err %.3f mm, rotation err %.4f deg\n",
+              1e3 * em.translation_m, em.rotation_deg);
+  EXPECT_LT(compareTransforms(m->arun.camR_to_base, r->arun.camR_to_base).translation_m, 0.5e-3);
   fs::remove_all(dir);
 }
 
