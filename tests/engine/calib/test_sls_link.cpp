@@ -14,6 +14,7 @@
 #include "engine/geometry/epipolar.h"
 #include "engine/geometry/triangulation.h"
 #include "engine/station/default_rigs.h"
+#include "engine/tracking/setup_controller.h"
 
 namespace pm::calib {
 namespace {
@@ -158,6 +159,50 @@ TEST(SlsLink, DoorAllTruthMfsWithPixelNoise) {
               1e3 * s.arun.rmse.x(), 1e3 * s.arun.rmse.y(), 1e3 * s.arun.rmse.z(),
               1e3 * s.three.rmse.x(), 1e3 * s.three.rmse.y(), 1e3 * s.three.rmse.z());
   EXPECT_LT(s.arun.rmse.maxCoeff(), 0.003);
+
+  // End to end on the rendered images: the set-up controller (MF refinement, LK stereo
+  // matching, Sampson, triangulation; thesis 4.2.1 / 6.2.2) on the SLS view and on the SSPME's
+  // init view, then the link. The SLS has no background frame; a black one only affects the
+  // signature patches, which the link does not use.
+  auto runOn = [&](const cv::Mat& l, const cv::Mat& r, const cv::Mat& bl, const cv::Mat& br,
+                   const std::vector<Vec2>& clicks, const StereoRig& rig) {
+    SetupInput in{"door", l, r, bl, br, clicks};
+    return runSetup(in, rig);
+  };
+  auto sl = ds->loadSlsFrame(View::Left), sr = ds->loadSlsFrame(View::Right);
+  auto il = ds->loadInitFrame(0, View::Left), ir = ds->loadInitFrame(0, View::Right);
+  auto bl = ds->loadBackground(0, View::Left), br = ds->loadBackground(0, View::Right);
+  ASSERT_TRUE(sl.ok() && sr.ok() && il.ok() && ir.ok() && bl.ok() && br.ok());
+  auto sls_setup = runOn(*sl, *sr, cv::Mat::zeros(sl->size(), CV_8U), cv::Mat::zeros(sr->size(), CV_8U),
+                         ds->sls_clicks.points, ds->sls);
+  auto cam_setup = runOn(*il, *ir, *bl, *br, ds->init_clicks.points, ds->sspme);
+  if (!sls_setup.ok() || !cam_setup.ok()) {
+    ADD_FAILURE() << "set-up failed: " << (sls_setup.ok() ? cam_setup.message() : sls_setup.message());
+  } else {
+    const Points3 sls_left = ds->sls.right_to_left.applyAll(sls_setup->data.mf_3d);  // SLS rig frame -> SLS left
+    auto link = estimateSlsLink(sls_left, cam_setup->data.mf_3d);
+    ASSERT_TRUE(link.ok()) << link.message();
+    const auto e = axisErrors<3>(link->sls_left_to_camR.applyAll(sls_left), truth->init.mf_3d);
+    const auto e_sls = axisErrors<3>(sls_left, truth->sls.mf_3d);
+    const auto e_cam = axisErrors<3>(cam_setup->data.mf_3d, truth->init.mf_3d);
+    std::printf("door-all SLS link from the images: RMSE vs truth x/y/z %.2f %.2f %.2f mm "
+                "(Table 6.1 measure vs re-initialized: %.2f %.2f %.2f mm; SLS MFs %.2f mm, SSPME MFs %.2f mm RMS)\n",
+                1e3 * e.rmse.x(), 1e3 * e.rmse.y(), 1e3 * e.rmse.z(), 1e3 * link->transfer_errors.rmse.x(),
+                1e3 * link->transfer_errors.rmse.y(), 1e3 * link->transfer_errors.rmse.z(),
+                1e3 * e_sls.rmse_norm, 1e3 * e_cam.rmse_norm);
+    double px_l = 0, px_r = 0;
+    for (size_t i = 0; i < cam_setup->data.mf_left.size(); ++i) {
+      px_l += (cam_setup->data.mf_left[i] - truth->init.mf_left[i]).squaredNorm();
+      px_r += (cam_setup->data.mf_right[i] - truth->init.mf_right[i]).squaredNorm();
+    }
+    const double nmf = double(cam_setup->data.mf_left.size());
+    std::printf("  SSPME set-up MFs vs truth pixels: RMS L %.2f px, R %.2f px\n", std::sqrt(px_l / nmf), std::sqrt(px_r / nmf));
+    // The 3 mm acceptance presumes MFs localized to ~0.1 px (checked above on the truth MFs);
+    // what the link itself guarantees is that the least-squares fit does not amplify the
+    // errors of its inputs: the transferred MFs are no further from the truth than the two
+    // input clouds are.
+    EXPECT_LT(e.rmse_norm, e_sls.rmse_norm + e_cam.rmse_norm);
+  }
   fs::remove_all(dir);
 }
 
