@@ -134,19 +134,29 @@ Mat3 searchAlignment(const cv::Mat& init, const cv::Mat& cur, const std::vector<
 // ECC refinement of an init -> current homography over the MFs' region (see options).
 Mat3 eccRefine(const cv::Mat& init, const cv::Mat& cur, const std::vector<Vec2>& mfs, const Mat3& H,
                const ReinitializationOptions& o, double f) {
-  cv::Mat si = init, sc = cur;
-  if (f != 1.0) {
-    cv::resize(init, si, cv::Size(), f, f, cv::INTER_AREA);
-    cv::resize(cur, sc, cv::Size(), f, f, cv::INTER_AREA);
-  }
+  // Only the MFs' region matters: crop the init frame around it and the current frame around
+  // its predicted image, so that the cost does not grow with the frame.
   const cv::Rect roi = mfRoi(mfs, o.search_margin_px, init.size());
+  std::vector<Vec2> pred;
+  for (const auto& m : mfs) pred.push_back(applyH(H, m));
+  const int pad = 8 + o.search_margin_px;
+  const cv::Rect ci = mfRoi(mfs, pad, init.size()), cc = mfRoi(pred, pad, cur.size());
+  if (ci.width < 16 || ci.height < 16 || cc.width < 16 || cc.height < 16) return H;
+  cv::Mat si = init(ci), sc = cur(cc);
+  if (f != 1.0) {
+    cv::resize(si, si, cv::Size(), f, f, cv::INTER_AREA);
+    cv::resize(sc, sc, cv::Size(), f, f, cv::INTER_AREA);
+  }
   cv::Mat mask = cv::Mat::zeros(si.size(), CV_8U);
-  const cv::Rect sroi(static_cast<int>(roi.x * f), static_cast<int>(roi.y * f), static_cast<int>(roi.width * f),
-                      static_cast<int>(roi.height * f));
+  const cv::Rect sroi(static_cast<int>((roi.x - ci.x) * f), static_cast<int>((roi.y - ci.y) * f),
+                      static_cast<int>(roi.width * f), static_cast<int>(roi.height * f));
   mask(sroi & cv::Rect(0, 0, si.cols, si.rows)).setTo(255);
-  Mat3 S = Mat3::Identity();
+  // H' = S Tc H Ti^-1 S^-1 maps template (cropped, scaled init) to input (cropped, scaled cur).
+  Mat3 S = Mat3::Identity(), Ti = Mat3::Identity(), Tc = Mat3::Identity();
   S(0, 0) = S(1, 1) = f;
-  const Mat3 Hs = S * H * S.inverse();
+  Ti(0, 2) = -ci.x; Ti(1, 2) = -ci.y;
+  Tc(0, 2) = -cc.x; Tc(1, 2) = -cc.y;
+  const Mat3 Hs = S * Tc * H * Ti.inverse() * S.inverse();
   cv::Mat w(3, 3, CV_32F);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) w.at<float>(r, c) = static_cast<float>(Hs(r, c) / Hs(2, 2));
@@ -160,7 +170,7 @@ Mat3 eccRefine(const cv::Mat& init, const cv::Mat& cur, const std::vector<Vec2>&
   Mat3 R;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) R(r, c) = w.at<float>(r, c);
-  R = S.inverse() * R * S;
+  R = (S * Tc).inverse() * R * (S * Ti);
   // A converged ECC must stay near the search's answer (the search radius bounds the motion).
   for (const auto& m : mfs)
     if ((applyH(R, m) - applyH(H, m)).norm() > o.search_radius_px) return H;
@@ -195,7 +205,7 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
     if (o.ecc_refinement) {
       // Coarse to fine: at the reduced resolution, then at full resolution.
       H = eccRefine(init, cur, init_mfs, H, o, o.ecc_resolution);
-      H = eccRefine(init, cur, init_mfs, H, o, 1.0);
+      if (o.ecc_full_resolution) H = eccRefine(init, cur, init_mfs, H, o, 1.0);
     }
     for (int it = 0; it <= o.alignment_iterations; ++it) {
       if (it > 0) {

@@ -107,6 +107,7 @@ struct ReinitializationOptions {
   // enhanced correlation (ECC, Evangelidis & Psarakis 2008) of the MF region at reduced resolution.
   bool ecc_refinement = true;
   double ecc_resolution = 0.5;
+  bool ecc_full_resolution = true;   // a second ECC stage at full resolution
   int ecc_iterations = 60;
   double ecc_epsilon = 1e-5;
   // LK from the warped init frame: the residual motion after alignment is ~10 px at most, which 4
