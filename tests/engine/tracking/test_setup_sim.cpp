@@ -10,12 +10,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "engine/dataset/dataset.h"
 #include "engine/dataset/truth.h"
+#include "engine/tracking/initialization_folder.h"
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
@@ -118,6 +121,36 @@ TEST_F(SimAcceptance, DoorCleanSetupAndDetection) {
   ASSERT_GE(criterion, 0);
   ASSERT_GE(detected, 0);
   EXPECT_LE(std::abs(detected - criterion), 1);
+}
+
+int run(const std::string& args) {
+  const int rc = std::system((panelmark() + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST_F(SimAcceptance, SetupCommandWritesThePanelTypeAndRejectsBadInput) {
+  const std::string dir = render("door-clean", "", 12);
+  ASSERT_FALSE(dir.empty());
+  const fs::path store = fs::path(dir).parent_path() / "store";
+  fs::remove_all(store);
+  const std::string base = "setup --store " + store.string() + " --dataset " + dir + " --panel-type door";
+  ASSERT_EQ(run(base + " --json " + (store.parent_path() / "setup.json").string()), 0);
+  EXPECT_TRUE(fs::exists(store / "panelmark.db"));
+  auto folder = readInitializationFolder((store / "panel_types" / "door").string());
+  ASSERT_TRUE(folder.ok()) << folder.message();
+  EXPECT_EQ(folder->data.mfCount(), 10);
+  // Bad input: exit 1 (runtime) or 2 (usage); the stored panel type survives every failure.
+  EXPECT_EQ(run(base + " --clicks /nonexistent/clicks.json"), 1);
+  EXPECT_EQ(run("setup --store " + store.string() + " --dataset " + dir + " --panel-type ../x"), 2);
+  EXPECT_EQ(run("setup --store " + store.string() + " --dataset /nonexistent --panel-type door"), 1);
+  const fs::path bad = store.parent_path() / "bad_clicks.json";
+  { std::ofstream(bad) << R"({"format":"panelmark-clicks","format_version":1,"image":"000000_L.png","clicks":[[10,10],[900,20],[30,40]]})"; }
+  EXPECT_EQ(run(base + " --clicks " + bad.string()), 1);
+  auto again = readInitializationFolder((store / "panel_types" / "door").string());
+  ASSERT_TRUE(again.ok()) << again.message();
+  EXPECT_EQ(again->data.mf_left, folder->data.mf_left);
+  // The detector comparison on the same sequence: one row per detector, P_s in [0, 100].
+  EXPECT_EQ(run("detectors --dataset " + dir + " --json " + (store.parent_path() / "det.json").string()), 0);
 }
 
 void reinitAt(double yaw, double dz_cm, double* worst) {
