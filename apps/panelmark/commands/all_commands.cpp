@@ -6,6 +6,7 @@ std::vector<Command> allCommands() {
   return {
       makeRigCommand(),
       makeDemoCommand(),
+      makeSimCommand(),
       makeDbCommand(),
       makeTrackCommand(),
       makeEvalCommand(),

@@ -7,10 +7,10 @@ namespace pm::cli {
 
 Command makeRigCommand();
 Command makeDemoCommand();
+Command makeSimCommand();
 Command makeDbCommand();
 Command makeTrackCommand();
 Command makeEvalCommand();
-
 Command makeSetupCommand();
 Command makeDetectorsCommand();
 Command makeCalibrateCommand();
