@@ -18,12 +18,17 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Run { int code; std::string err; };
+struct CliRun { int code; std::string err; };
 
-Run panelmark(const std::string& args) {
-  const char* bin = std::getenv("PANELMARK_BIN");
+// The panelmark binary next to this test (both in the build's bin/); PANELMARK_BIN overrides.
+std::string binDir() {
+  if (const char* b = std::getenv("PANELMARK_BIN")) return b;
+  return fs::read_symlink("/proc/self/exe").parent_path().string();
+}
+
+CliRun panelmark(const std::string& args) {
   const fs::path errf = fs::temp_directory_path() / ("pm_calib_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(bin ? bin : "build/bin") + "/panelmark " + args + " > /dev/null 2> " + errf.string();
+  const std::string cmd = binDir() + "/panelmark " + args + " > /dev/null 2> " + errf.string();
   const int rc = std::system(cmd.c_str());
   std::ifstream in(errf);
   std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -127,7 +132,8 @@ TEST(CalibrateCli, IntrinsicsReportsViewsCoverageAndNoBoardFiles) {
 TEST(CalibrateCli, RobotSessionAndAMissingPose) {
   const fs::path d = tempDir("robot");
   const std::string ds = (d / "session").string();
-  ASSERT_EQ(panelmark("sim --scenario calib-robot --seed 2 --out " + ds).code, 0);
+  const CliRun sim = panelmark("sim --scenario calib-robot --seed 2 --out " + ds);
+  ASSERT_EQ(sim.code, 0) << sim.err;
   const std::string store = (d / "store").string();
   auto r = panelmark("calibrate robot --dataset " + ds + " --out " + (d / "robot.json").string() + " --json " +
                      (d / "rep.json").string() + " --store " + store);
@@ -169,7 +175,8 @@ TEST(CalibrateCli, RobotSessionAndAMissingPose) {
 TEST(CalibrateCli, WandSessionReportsSkippedFrames) {
   const fs::path d = tempDir("wand");
   const std::string ds = (d / "session").string();
-  ASSERT_EQ(panelmark("sim --scenario calib-wand --seed 4 --frames 36 --out " + ds).code, 0);
+  const CliRun sim = panelmark("sim --scenario calib-wand --seed 4 --frames 36 --out " + ds);
+  ASSERT_EQ(sim.code, 0) << sim.err;
   auto r = panelmark("calibrate wand --dataset " + ds + " --out " + (d / "rig.yml").string() + " --json " + (d / "rep.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const json rep = readJson(d / "rep.json");

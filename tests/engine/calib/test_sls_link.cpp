@@ -132,12 +132,13 @@ TEST(SlsLink, TransfersNoisyMfsWithinThreeMillimetresOfTruth) {
 
 // door-all from the station simulator (a process, so this test does not link the simulator).
 TEST(SlsLink, DoorAllTruthMfsWithPixelNoise) {
-  const char* bin = std::getenv("PANELMARK_BIN");
-  if (!bin) GTEST_SKIP() << "PANELMARK_BIN not set";
   namespace fs = std::filesystem;
+  // The panelmark binary next to this test (both in the build's bin/); PANELMARK_BIN overrides.
+  const char* env_bin = std::getenv("PANELMARK_BIN");
+  const std::string bin = env_bin ? env_bin : fs::read_symlink("/proc/self/exe").parent_path().string();
   const fs::path dir = fs::temp_directory_path() / ("pm_calib_door_all_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const std::string cmd = std::string(bin) + "/panelmark sim --scenario door-all --frames 1 --seed 3 --out " +
+  const std::string cmd = bin + "/panelmark sim --scenario door-all --frames 1 --seed 3 --out " +
                           dir.string() + " > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) {
     fs::remove_all(dir);
