@@ -88,10 +88,14 @@ TEST(Cli, RigDefaultThenCheckWritesJson) {
 
 TEST(Cli, DemoRunsHeadlessAndReportsAccuracy) {
   const fs::path dir = fs::temp_directory_path() / ("pm_cli_demo_" + std::to_string(::getpid()));
-  auto r = panelmark("demo --out " + dir.string());
+  auto r = panelmark("demo --frames 2 --out " + dir.string());
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir / "sspme.yml"));
   EXPECT_NE(r.out.find("motion by Arun"), std::string::npos) << r.out;
+  // The simulated door-all dataset is complete and summarised in one paragraph.
+  EXPECT_TRUE(fs::exists(dir / "door-all" / "station.json"));
+  EXPECT_TRUE(fs::exists(dir / "door-all" / "frames" / "000001_R.png"));
+  EXPECT_NE(r.out.find("rendered 2 stereo frame pairs of scenario door-all"), std::string::npos) << r.out;
   fs::remove_all(dir);
 }
 

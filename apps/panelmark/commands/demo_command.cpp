@@ -1,4 +1,5 @@
-// panelmark demo: a headless walk through the geometry core on the embedded default station.
+// panelmark demo: a headless walk through the geometry core on the embedded default station,
+// then the station simulator renders `door-all` into the demo folder and summarises it.
 // Later issues grow this into the simulator + estimator + marking demo.
 
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include "engine/geometry/rig_file.h"
 #include "engine/geometry/rigid_motion.h"
 #include "engine/geometry/triangulation.h"
+#include "engine/sim/station_simulator.h"
 #include "engine/station/default_rigs.h"
 
 namespace pm::cli {
@@ -61,6 +63,30 @@ int runDemo(const Args& a) {
             << axisErrors<3>(est->applyAll(truth), motion.applyAll(truth)).rmse_norm * 1e3
             << " mm RMS from their true positions, rotation error "
             << rotationAngle(est->R * motion.R.transpose()) * 180 / M_PI << " deg\n";
+
+  // The simulated station: everything at once (rotated arrival, curve, robot, people, lighting).
+  auto frames = a.integer("frames");
+  if (!frames || *frames < 1) return usageError("panelmark demo", frames ? "--frames must be >= 1" : frames.message());
+  sim::SimulationRequest req;
+  req.scenario = "door-all";
+  req.out_dir = (out / "door-all").string();
+  req.seed = static_cast<unsigned>(*seed);
+  req.frames = static_cast<int>(*frames);
+  fs::remove_all(req.out_dir, ec);  // the demo folder is the demo's own scratch space
+  req.progress = [](const std::string& s) { std::cerr << "sim: " << s << "\n"; };
+  auto sum = sim::simulateDataset(req);
+  if (!sum) return fail(sum.message());
+  const auto& p = sum->parameters;
+  std::cout << "simulated station: rendered " << sum->frame_count << " stereo frame pairs of scenario door-all ("
+            << p.panel_type << " with " << sum->mf_count << " MFs, " << p.fps << " Hz, " << sum->duration_s
+            << " s) into " << sum->out_dir << " in " << sum->render_seconds << " s; the panel rides the conveyor "
+            << p.speed_cm_s << " cm/s along CamR's +X on a sled turned " << p.angle_deg << " deg with a "
+            << p.curve_deg << " deg curve, arriving " << p.yaw_deg << " deg and " << p.offset_z_cm
+            << " cm off its initialization pose (which the conveyor passes at t = " << sum->init_t
+            << " s); the robot arm and " << p.people << " people hide " << sum->occluded_mf_views << " of "
+            << sum->total_mf_views << " MF views, the light dims by up to " << 35 * p.lighting_change
+            << " % while a lamp sweeps the panel, part of the panel darkens, and one frame is dropped and one "
+               "repeated. Ground truth is in truth/ (docs/dataset.md).\n";
   return kExitOk;
 }
 
@@ -70,7 +96,8 @@ Command makeDemoCommand() {
   return Command{.name = "demo",
                  .summary = "Run the demonstration on the embedded default station.",
                  .options = {{"out", "DIR", "folder for the demo's files [default: a temp folder]"},
-                             {"seed", "N", "random seed", false, false, "1"}},
+                             {"seed", "N", "random seed", false, false, "1"},
+                             {"frames", "N", "frame pairs of the simulated door-all sequence", false, false, "20"}},
                  .run = runDemo};
 }
 
