@@ -56,7 +56,7 @@ const std::vector<Preset>& presets() {
 
 std::string fmt(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::snprintf(buf, sizeof buf, "%.15g", v);  // 0.7 prints as 0.7, parses back the same
   return buf;
 }
 
