@@ -99,4 +99,22 @@ TEST(Cli, DemoRunsHeadlessAndReportsAccuracy) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, SimListsScenariosAndRejectsBadSettingsWithUsageErrors) {
+  auto list = panelmark("sim --list");
+  EXPECT_EQ(list.code, 0) << list.err;
+  for (const char* n : {"door-clean", "door-all", "fender-people", "calib-stereo", "calib-wand", "calib-robot"})
+    EXPECT_NE(list.out.find(n), std::string::npos) << n;
+  const fs::path dir = fs::temp_directory_path() / ("pm_cli_sim_" + std::to_string(::getpid()));
+  auto key = panelmark("sim --scenario door-clean --out " + dir.string() + " --set conveyor.sped=1");
+  EXPECT_EQ(key.code, 2);
+  EXPECT_NE(key.err.find("conveyor.sped"), std::string::npos) << key.err;
+  auto value = panelmark("sim --scenario door-clean --out " + dir.string() + " --set fps=100");
+  EXPECT_EQ(value.code, 2);
+  EXPECT_NE(value.err.find("fps"), std::string::npos) << value.err;
+  auto scenario = panelmark("sim --scenario door-dirty --out " + dir.string());
+  EXPECT_EQ(scenario.code, 2);
+  EXPECT_NE(scenario.err.find("door-dirty"), std::string::npos) << scenario.err;
+  EXPECT_FALSE(fs::exists(dir));
+}
+
 }  // namespace
