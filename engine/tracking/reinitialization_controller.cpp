@@ -249,10 +249,20 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
       s << "registration LK residual " << m.residual[i];
       events->push_back({"lk_rejected", view, static_cast<int>(i), s.str()});
     }
-  const GateResult g = coarseGate(reference, from, m.points, m.valid, o.gate, view, events);
-  if (!g.winner_found && count(m.valid) < static_cast<long>(n))
-    return makeError(std::string("re-initialization: no winning MF pair in the ") + name +
-                     " view and " + std::to_string(n - count(m.valid)) + " MF(s) unregistered");
+  GateResult g = coarseGate(reference, from, m.points, m.valid, o.gate, view, events);
+  if (!g.winner_found && count(m.valid) < static_cast<long>(n)) {
+    if (!o.coarse_alignment)
+      return makeError(std::string("re-initialization: no winning MF pair in the ") + name +
+                       " view and " + std::to_string(n - count(m.valid)) + " MF(s) unregistered");
+    // No winning pair: the alignment's own prediction is a consistent topology; keep the LK
+    // matches that agree with it and take the prediction for the others (Shi-Tomasi follows).
+    for (size_t i = 0; i < n; ++i) {
+      const bool keep = m.valid[i] && (m.points[i] - reference[i]).cwiseAbs().maxCoeff() <= o.gate.accept_radius_px;
+      g.points[i] = keep ? m.points[i] : reference[i];
+      g.accepted[i] = keep;
+      if (!keep && events) events->push_back({"alignment_only", view, static_cast<int>(i), "position from the coarse alignment"});
+    }
+  }
   out.points = g.points;
   out.reference = reference;
   out.accepted = g.accepted;
