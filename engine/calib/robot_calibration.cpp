@@ -158,6 +158,69 @@ Expected<RobotCalibrationResult> calibrateRobot(const StereoRig& rig,
   const RigidTransform cv_est = base_to_camR.inverse();
   res.opencv = {"opencv_shah", cv_est, axisErrors<3>(cv_est.applyAll(all_cam), all_base)};
 
+  // 6. Reprojection refinement of base -> CamR.
+  {
+    // all_base is already in the detected order (the model was reversed for flipped poses).
+    std::vector<std::vector<cv::Point2f>> cl(obs.size()), cr(obs.size());
+    for (size_t k = 0; k < obs.size(); ++k) {
+      cl[k] = obs[k].left.corners;
+      cr[k] = obs[k].right.corners;
+    }
+    // Residuals in pixels of every FK corner in both images for a base -> CamR transform.
+    auto residuals = [&](const RigidTransform& b2c) {
+      Eigen::VectorXd r(long(4 * total));
+      long j = 0;
+      for (size_t k = 0; k < obs.size(); ++k)
+        for (int i = 0; i < n; ++i) {
+          const Vec3 Xc = b2c.apply(all_base.col(long(k) * n + i));
+          const Vec2 pr = rig.right.project(Xc), pl = rig.left.project(rig.right_to_left.apply(Xc));
+          r.segment<2>(j) = pr - Vec2(cr[k][size_t(i)].x, cr[k][size_t(i)].y);
+          r.segment<2>(j + 2) = pl - Vec2(cl[k][size_t(i)].x, cl[k][size_t(i)].y);
+          j += 4;
+        }
+      return r;
+    };
+    auto perturb = [](const RigidTransform& T, const Eigen::Matrix<double, 6, 1>& g) {
+      const double a = g.head<3>().norm();
+      const Mat3 dR = a > 0 ? Eigen::AngleAxisd(a, g.head<3>() / a).toRotationMatrix() : Mat3::Identity();
+      return RigidTransform{dR * T.R, dR * T.t + g.tail<3>()};
+    };
+    RigidTransform b2c = arun->inverse();
+    Eigen::VectorXd r = residuals(b2c);
+    res.arun_rms_px = std::sqrt(r.squaredNorm() / double(2 * total));
+    if (o.refine_reprojection) {
+      double cost = r.squaredNorm(), lambda = 1e-3;
+      for (int it = 0; it < o.max_refine_iterations; ++it) {
+        Eigen::MatrixXd J(r.size(), 6);
+        for (int q = 0; q < 6; ++q) {
+          Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+          g(q) = 1e-7;
+          J.col(q) = (residuals(perturb(b2c, g)) - r) / 1e-7;
+        }
+        const Eigen::Matrix<double, 6, 6> JtJ = J.transpose() * J;
+        const Eigen::Matrix<double, 6, 1> Jtr = J.transpose() * r;
+        bool improved = false;
+        for (int tries = 0; tries < 8 && !improved; ++tries) {
+          Eigen::Matrix<double, 6, 6> A = JtJ;
+          A.diagonal() *= 1 + lambda;
+          const RigidTransform trial = perturb(b2c, -A.ldlt().solve(Jtr));
+          const Eigen::VectorXd rt = residuals(trial);
+          if (rt.squaredNorm() < cost) {
+            const double gain = (cost - rt.squaredNorm()) / cost;
+            b2c = trial; r = rt; cost = rt.squaredNorm(); lambda /= 10; improved = true;
+            if (gain < 1e-12) it = o.max_refine_iterations;
+          } else {
+            lambda *= 10;
+          }
+        }
+        if (!improved) break;
+      }
+      const RigidTransform c2b = b2c.inverse();
+      res.refined = {"arun_refined_reprojection", c2b, axisErrors<3>(c2b.applyAll(all_cam), all_base)};
+      res.refined_rms_px = std::sqrt(r.squaredNorm() / double(2 * total));
+    }
+  }
+
   res.poses_used = int(obs.size());
   res.points = long(total);
   return res;

@@ -28,6 +28,12 @@ struct RobotCalibrationOptions {
   // Thesis 6.2.1's text uses linear triangulation, its Fig. 6.4 the mid-point: both offered.
   TriangulationMethod triangulation = TriangulationMethod::Linear;
   int min_poses = 3;             // Arun needs one non-degenerate set; 3 poses give rotation diversity for the comparisons
+  // Beyond the thesis: refine the Arun result by minimizing the reprojection error of the
+  // forward-kinematics corners in both images (Levenberg-Marquardt on the 6 pose parameters).
+  // Triangulated depth is ~7x noisier than the lateral position at 3 m; the image residuals
+  // weigh each direction by what the cameras actually measure.
+  bool refine_reprojection = true;
+  int max_refine_iterations = 30;
 };
 
 struct RobotPoseObservation {
@@ -47,7 +53,10 @@ struct RobotMethodResult {
 };
 
 struct RobotCalibrationResult {
-  RobotMethodResult arun, average, opencv;  // arun is THE result
+  RobotMethodResult arun, average, opencv;  // the thesis's method and the two comparisons
+  RobotMethodResult refined;                // arun refined on the reprojection error (if enabled)
+  double refined_rms_px = 0.0, arun_rms_px = 0.0;  // reprojection RMS of the FK corners
+  const RobotMethodResult& best() const { return refined.method.empty() ? arun : refined; }
   int poses_used = 0;
   long points = 0;
   double epipolar_residual_before = 0.0;    // mean |x_L^T F x_R| before / after Sampson

@@ -350,19 +350,23 @@ int runRobot(const Args& a) {
     }
   RobotCalibrationOptions o;
   o.board_offset_m = offset;
+  o.refine_reprojection = !a.has("no-refine");
   auto r = calibrateRobot(*rig, obs, *poses, board, o);
   if (!r) return fail(r.message());
-  const RigidTransform base_to_camR = r->arun.camR_to_base.inverse();
+  const RobotMethodResult& best = r->best();
+  const RigidTransform base_to_camR = best.camR_to_base.inverse();
   json out = {{"format", "panelmark-robot-calibration"}, {"format_version", 1},
-              {"camR_to_robot_base", transformJson(r->arun.camR_to_base)},
-              {"robot_base_to_camR", transformJson(base_to_camR)}, {"method", r->arun.method}};
+              {"camR_to_robot_base", transformJson(best.camR_to_base)},
+              {"robot_base_to_camR", transformJson(base_to_camR)}, {"method", best.method}};
   if (auto s = writeJsonFile(out, a.get("out")); !s) return fail(s.message());
   std::cout << "robot: " << r->poses_used << " poses, " << r->points << " corners; Arun residual rmse "
             << r->arun.residuals.rmse_norm * 1e3 << " mm (per-pose average "
             << r->average.residuals.rmse_norm * 1e3 << ", OpenCV " << r->opencv.residuals.rmse_norm * 1e3
             << "); wrote " << a.get("out") << "\n";
   json methods = json::array();
-  for (const auto* m : {&r->arun, &r->average, &r->opencv}) {
+  std::vector<const RobotMethodResult*> all = {&r->arun, &r->average, &r->opencv};
+  if (!r->refined.method.empty()) all.insert(all.begin() + 1, &r->refined);
+  for (const auto* m : all) {
     json mj = {{"method", m->method}, {"camR_to_robot_base", transformJson(m->camR_to_base)},
                {"residuals", axisJson(m->residuals)}};
     if (m != &r->arun) {
@@ -375,8 +379,9 @@ int runRobot(const Args& a) {
               {"epipolar_residual_before", r->epipolar_residual_before},
               {"epipolar_residual_after_sampson", r->epipolar_residual_after},
               {"sampson_shift_px", r->sampson_shift_px}, {"flipped_poses", r->flipped_poses},
-              {"per_pose_rms_m", r->per_pose_rms_m}, {"skipped", rejectedJson(det->rejected)}};
-  rep["metrics"] = {{"rmse_m", r->arun.residuals.rmse_norm}, {"poses", r->poses_used}};
+              {"per_pose_rms_m", r->per_pose_rms_m}, {"skipped", rejectedJson(det->rejected)},
+              {"result_method", best.method}, {"reprojection_rms_px", {{"arun", r->arun_rms_px}, {"refined", r->refined_rms_px}}}};
+  rep["metrics"] = {{"rmse_m", best.residuals.rmse_norm}, {"poses", r->poses_used}, {"method", best.method}};
   return finish(a, db::kCalibHandEye, a.get("out"), rep);
 }
 
@@ -495,7 +500,8 @@ Command makeCalibrateCommand() {
                 .options = common({kLeft, kRight, kDataset, kBoard, kSquare,
                                    {"offset", "METRES", "board offset along the tool Z"},
                                    {"rig", "FILE", "the SSPME rig file"},
-                                   {"poses", "FILE", "robot pose file (docs/calibration.md)"}}),
+                                   {"poses", "FILE", "robot pose file (docs/calibration.md)"},
+                                   {"no-refine", "", "keep the thesis's Arun result (no reprojection refinement)"}}),
                 .run = runRobot};
   Command sls{.name = "sls",
               .summary = "SLS left camera -> CamR from matched MFs (thesis 6.2.2).",

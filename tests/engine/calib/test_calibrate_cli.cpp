@@ -139,7 +139,8 @@ TEST(CalibrateCli, RobotSessionAndAMissingPose) {
                      (d / "rep.json").string() + " --store " + store);
   ASSERT_EQ(r.code, 0) << r.err;
   const json rep = readJson(d / "rep.json");
-  ASSERT_EQ(rep["methods"].size(), 3u);
+  ASSERT_EQ(rep["methods"].size(), 4u);
+  EXPECT_EQ(rep["result_method"], "arun_refined_reprojection");
   EXPECT_EQ(rep["methods"][0]["method"], "arun_amalgamated");
   EXPECT_EQ(rep["poses_used"].get<int>(), 15);
   const json out = readJson(d / "robot.json");

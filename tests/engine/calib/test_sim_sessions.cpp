@@ -122,7 +122,7 @@ TEST(SimSessions, RobotWithinTwoMillimetresAndATenthOfADegree) {
   nlohmann::json tj;
   in >> tj;
   const RigidTransform truth = poseFrom(tj["camR_to_robot_base"]);
-  for (const auto* m : {&r->arun, &r->average, &r->opencv}) {
+  for (const auto* m : {&r->arun, &r->refined, &r->average, &r->opencv}) {
     const auto e = compareTransforms(m->camR_to_base, truth);
     std::printf("calib-robot %s: translation err %.3f mm, rotation err %.4f deg, residual rmse %.2f mm\n",
                 m->method.c_str(), 1e3 * e.translation_m, e.rotation_deg, 1e3 * m->residuals.rmse_norm);
@@ -130,6 +130,12 @@ TEST(SimSessions, RobotWithinTwoMillimetresAndATenthOfADegree) {
   const auto e = compareTransforms(r->arun.camR_to_base, truth);
   EXPECT_LT(e.translation_m, 0.002);
   EXPECT_LT(e.rotation_deg, 0.1);
+  // The reprojection refinement starts from Arun and may only lower the image residual.
+  EXPECT_EQ(r->refined.method, "arun_refined_reprojection");
+  EXPECT_LT(r->refined_rms_px, r->arun_rms_px);
+  const auto er = compareTransforms(r->refined.camR_to_base, truth);
+  EXPECT_LT(er.translation_m, 0.002);
+  EXPECT_LT(er.rotation_deg, 0.1);
   EXPECT_LT(r->epipolar_residual_after, r->epipolar_residual_before * 1e-3);
   // After Sampson the two rays meet, so the mid-point and the linear DLT agree closely.
   RobotCalibrationOptions mid = o;
