@@ -28,7 +28,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similar
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registration_lk,
                                                 coarse_alignment, alignment_inlier_px,
                                                 alignment_min_inliers, alignment_iterations,
-                                                alignment_margin_px, coarse_search, search_resolution,
+                                                alignment_max_update_px, alignment_margin_px, coarse_search, search_resolution,
                                                 search_radius_px, search_scale_min, search_scale_max,
                                                 search_scale_steps, search_foreshortening_min,
                                                 search_foreshortening_steps, search_margin_px,

@@ -211,7 +211,11 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
       if (it > 0) {
         // Re-fit the init -> current mapping to the matches of the previous pass.
         Mat3 Hn;
-        if (fitAlignment(init_mfs, m.points, m.valid, o, Hn)) H = Hn;
+        bool ok = fitAlignment(init_mfs, m.points, m.valid, o, Hn);
+        // A re-fit from few or bad matches can be wild: it may only refine the alignment.
+        for (size_t i = 0; ok && i < n; ++i)
+          ok = (applyH(Hn, init_mfs[i]) - applyH(H, init_mfs[i])).norm() <= o.alignment_max_update_px;
+        if (ok) H = Hn;
         else if (count(m.valid) == 0 && !o.coarse_search)
           return makeError(std::string("re-initialization: no MF of the ") + name +
                            " view could be registered to the current frame");

@@ -90,6 +90,7 @@ struct ReinitializationOptions {
   double alignment_inlier_px = 3.0;  // RANSAC reprojection threshold: a few px of LK error
   int alignment_min_inliers = 4;     // a homography needs 4 points; fewer -> affine, then none
   int alignment_iterations = 2;      // fit -> warp -> LK, repeated: the 2nd fit uses better matches
+  double alignment_max_update_px = 10.0;  // a re-fit may move no MF prediction farther than this
   int alignment_margin_px = 40;      // warped region = MFs' box grown by this (LK pyramid context)
   // Before any LK: a coarse multi-scale search of the init frame's MF region in the current frame
   // (normalized cross-correlation at reduced resolution over scales x foreshortenings), because at
