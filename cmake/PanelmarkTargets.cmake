@@ -34,6 +34,6 @@ function(panelmark_test target)
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
-               ENVIRONMENT "PANELMARK_BIN=${CMAKE_BINARY_DIR}/bin;PANELMARK_SOURCE=${PROJECT_SOURCE_DIR}"
+               ENVIRONMENT "PANELMARK_BIN=${CMAKE_BINARY_DIR}/bin"
     DISCOVERY_TIMEOUT 60)
 endfunction()
