@@ -39,14 +39,24 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
       f.state = kStateSkipped;
       f.note = !left ? left.message() : right.message();
       f.events.push_back({"frame_skipped", !left ? View::Left : View::Right, -1, f.note});
+    } else if (!controller && options.start_frame && entry.index < *options.start_frame) {
+      // waiting for the forced start frame
     } else if (!controller) {
-      auto det = detector->process(*left, *right);
+      Expected<DetectionResult> det = DetectionResult{};
+      if (options.start_frame) {
+        det->detected = true;
+        f.events.push_back({"detection_bypassed", View::Left, -1,
+                            "re-initialization forced at frame " + std::to_string(entry.index)});
+      } else {
+        det = detector->process(*left, *right);
+      }
       if (!det) {
         f.state = kStateSkipped;
         f.note = det.message();
         f.events.push_back({"frame_skipped", View::Left, -1, f.note});
       } else if (det->detected) {
-        f.events.push_back({"detection", View::Left, -1,
+        if (!options.start_frame)
+          f.events.push_back({"detection", View::Left, -1,
                             "confidence L " + std::to_string(det->left.confidence) + ", R " +
                                 std::to_string(det->right.confidence)});
         auto re = reinitialize(init, ds.sspme, *left, *right, options.reinitialization);

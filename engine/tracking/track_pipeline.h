@@ -6,6 +6,7 @@
 // Never reads DS/truth.
 
 #include <functional>
+#include <optional>
 
 #include "engine/core/expected.h"
 #include "engine/dataset/dataset.h"
@@ -20,6 +21,9 @@ struct TrackPipelineOptions {
   DetectionOptions detection;
   ReinitializationOptions reinitialization;
   TrackingOptions tracking;
+  // Diagnostic: skip object detection and re-initialize at this frame (the first good frame at
+  // or after it). For measuring the tracker when detection does not fire; empty = detect.
+  std::optional<int> start_frame;
 };
 
 // Called once per frame, in order, as soon as the frame is done (e.g. to record it).

@@ -45,9 +45,11 @@ struct FineSupervisionOptions {
   double min_distance_factor = 1.5;  // non-degeneracy: max distance > 1.5 * D_min of the reference
   double min_area_factor = 1.5;      // non-degeneracy: max triangle area > 1.5 * A_min
   int retries = 1;                 // replenish from the best MF and retry once (Fig. 5.7b)
-  // The thesis re-projects the drifted MFs only. With `reproject_all` the good MFs are moved onto
-  // the fitted rigid model too (a model-based refinement; on by default: LK's per-step error, ~0.2 px, would otherwise
-  // random-walk up to T_delta, ~2 px, before the thesis rule re-projects an MF).
+  // The thesis re-projects the drifted MFs only. With `reproject_all` (on by default, our
+  // addition) the good MFs are moved onto the fitted rigid model too: LK's ~0.2 px per-step error
+  // otherwise random-walks up to T_delta (~2 px laterally for the door) before the thesis rule
+  // re-projects an MF. Measured: synthetic occluder test 2.5 px max with, 4.2 px without; on the
+  // simulator scenarios the two are within ~0.4 px of each other (docs/results.md).
   bool reproject_all = true;
   // Our addition: the rigid fit uses only the good MFs that LK measured in both views this frame
   // (when they pass the cardinality and collinearity test); MFs that coarse supervision corrected

@@ -65,6 +65,11 @@ int runTrack(const Args& a) {
     options.tracking = *o;
   }
   if (a.has("no-supervision")) options.tracking.supervision = false;
+  if (a.has("start-frame")) {
+    auto n = a.integer("start-frame");
+    if (!n || *n < 0) return usageError("panelmark track", "--start-frame must be a frame index >= 0");
+    options.start_frame = int(*n);
+  }
 
   db::RunRecord run;
   run.panel_type_id = (*rec)->id;
@@ -141,6 +146,7 @@ Command makeTrackCommand() {
                   {"dataset", "DIR", "dataset folder (frames/, calib/)", false, true},
                   {"no-supervision", "", "plain pyramidal LK (no coarse/fine supervision)"},
                   {"tracking-options", "FILE", "tracking options JSON (default: the panel type's)"},
+                  {"start-frame", "N", "diagnostic: skip detection, re-initialize at frame N"},
                   {"json", "FILE", "write the tracking result (docs/formats.md)"}},
       .details = "Frames that are missing, unreadable or of the wrong size are logged and skipped.",
       .run = runTrack};
