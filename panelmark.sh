@@ -43,6 +43,9 @@ install_missing() {
 }
 
 BUILD_DIR=${BUILD_DIR:-build}
+# ccache keys on paths relative to the checkout, so a clean clone elsewhere reuses the cache.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-true}
 JOBS=${JOBS:-$(nproc)}
 
 configure_and_build() {
