@@ -2,6 +2,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 # The station controllers that the command line and the GUI both call (engine + store).
 add_library(pm_station STATIC
+  station/setup_session.cpp
   station/track_session.cpp
 )
 target_include_directories(pm_station PUBLIC ${PROJECT_SOURCE_DIR})

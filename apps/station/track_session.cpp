@@ -11,6 +11,7 @@
 #include "engine/geometry/rig_file.h"
 #include "engine/tracking/initialization_folder.h"
 #include "engine/tracking/track_pipeline.h"
+#include "engine/tracking/tracking_options_json.h"
 
 namespace pm::station {
 namespace {
@@ -116,8 +117,14 @@ Expected<TrackSessionSummary> runTrackSession(const TrackSessionRequest& req,
   TrackPipelineOptions options;
   options.detection = init->config.detection;
   options.reinitialization = init->config.reinitialization;
-  // (the tracking options of the panel type join here once panel_type_config carries them)
-  options.tracking.supervision = req.supervision;
+  auto tracking = req.tracking_options_json.empty()
+                      ? trackingOptionsFromJson(init->config.tracking_json,
+                                                "panel type '" + req.panel_type + "' tracking options")
+                      : trackingOptionsFromJson(req.tracking_options_json, req.tracking_options_source);
+  if (!tracking) return tracking.error();
+  options.tracking = *tracking;
+  if (!req.supervision) options.tracking.supervision = false;
+  options.start_frame = req.start_frame;
 
   db::RunRecord run;
   run.panel_type_id = (*panel)->id;
@@ -151,7 +158,7 @@ Expected<TrackSessionSummary> runTrackSession(const TrackSessionRequest& req,
   const Status closed = (*recorder)->close();
   nlohmann::json info{{"frames", summary.frames_processed},
                       {"skipped", summary.frames_skipped},
-                      {"supervision", req.supervision}};
+                      {"supervision", options.tracking.supervision}};
   if (!result && !stopped) {
     info["error"] = result.message();
     (void)store->finishRun(*run_id, db::kRunFailed, info.dump());
@@ -167,13 +174,21 @@ Expected<TrackSessionSummary> runTrackSession(const TrackSessionRequest& req,
   } else {  // stopped: what was processed, as the pipeline would have returned it
     summary.result.dataset = dataset->dir;
     summary.result.panel_type = req.panel_type;
-    summary.result.supervision = req.supervision;
+    summary.result.supervision = options.tracking.supervision;
     summary.result.mf_count = init->data.mfCount();
     summary.result.frames = std::move(done);
     for (const auto& f : summary.result.frames)
       if (f.state == kStateReinit && !summary.result.detected_frame) summary.result.detected_frame = f.index;
   }
-  if (summary.result.detected_frame) info["detected_frame"] = *summary.result.detected_frame;
+  int tracked = 0, events = 0;
+  for (const auto& f : summary.result.frames) {
+    tracked += f.state == kStateTracking;
+    events += static_cast<int>(f.events.size());
+  }
+  info["tracked"] = tracked;
+  info["events"] = events;
+  info["detected_frame"] = summary.result.detected_frame ? nlohmann::json(*summary.result.detected_frame)
+                                                         : nlohmann::json(nullptr);
   summary.result.run_id = *run_id;
   summary.status = stopped ? db::kRunAborted : db::kRunCompleted;
   if (auto s = store->finishRun(*run_id, summary.status, info.dump()); !s) return s.error();

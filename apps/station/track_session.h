@@ -5,6 +5,7 @@
 // store frame by frame (db/run_recorder.h), so a crash or a stop keeps every committed frame.
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "engine/core/expected.h"
@@ -18,6 +19,12 @@ struct TrackSessionRequest {
   std::string dataset_dir;
   bool supervision = true;   // false = plain pyramidal LK (`--no-supervision`)
   std::string user;          // who started the run (audit); empty = $USER
+  // Tracking options JSON replacing the panel type's (`--tracking-options`); empty = the panel
+  // type's. `source` names it in errors.
+  std::string tracking_options_json;
+  std::string tracking_options_source;
+  // Diagnostic: skip detection and re-initialize at this frame (`--start-frame`).
+  std::optional<int> start_frame;
 };
 
 // Called after every frame (on the calling thread). Return false to stop the run: it is then
