@@ -69,7 +69,10 @@ case "$cmd" in
   demo)
     install_missing
     configure_and_build
-    exec "$BUILD_DIR/bin/panelmark" demo "$@"
+    # With a display the demo ends in the station window; without one it stays headless.
+    gui=()
+    if [[ -n ${DISPLAY:-} && -x $BUILD_DIR/bin/panelmark-gui ]]; then gui=(--gui); fi
+    exec "$BUILD_DIR/bin/panelmark" demo "${gui[@]}" "$@"
     ;;
   test)
     install_missing

@@ -1,12 +1,19 @@
 // panelmark demo: a headless walk through the geometry core on the embedded default station,
-// then the station simulator renders `door-all` into the demo folder and summarises it.
-// Later issues grow this into the simulator + estimator + marking demo.
+// then the station simulator renders `door-all` into the demo folder, the panel type is set up
+// in a demo store, the recording is tracked and scored against its ground truth; with --gui the
+// station window then replays the run live (./panelmark.sh demo passes --gui when a display is
+// available).
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <random>
 
 #include "apps/panelmark/commands/commands.h"
+#include "apps/station/setup_session.h"
+#include "apps/station/track_session.h"
+#include "engine/dataset/truth.h"
+#include "engine/tracking/evaluation.h"
 #include "engine/geometry/epipolar.h"
 #include "engine/geometry/error_measures.h"
 #include "engine/geometry/rig_file.h"
@@ -87,6 +94,50 @@ int runDemo(const Args& a) {
             << sum->total_mf_views << " MF views, the light dims by up to " << 35 * p.lighting_change
             << " % while a lamp sweeps the panel, part of the panel darkens, and one frame is dropped and one "
                "repeated. Ground truth is in truth/ (docs/dataset.md).\n";
+
+  // The estimator on that recording: set-up from the init frames and clicks, then detection,
+  // re-initialization and supervised tracking, recorded in a demo store and scored.
+  const std::string store = (out / "store").string();
+  fs::remove_all(store, ec);
+  station::SetupSessionRequest setup;
+  setup.store_dir = store;
+  setup.dataset_dir = sum->out_dir;
+  setup.panel_type = p.panel_type;
+  auto set = station::runSetupSession(setup);
+  if (!set) return fail("demo set-up: " + set.message());
+  station::TrackSessionRequest track;
+  track.store_dir = store;
+  track.dataset_dir = sum->out_dir;
+  track.panel_type = p.panel_type;
+  auto run = station::runTrackSession(track);
+  if (!run) return fail("demo tracking: " + run.message());
+  std::cout << "estimator: panel type '" << p.panel_type << "' set up in " << store << " ("
+            << set->report.data.mfCount() << " MFs); run " << run->run_id << " "
+            << run->status << ", " << run->frames_processed << " frames, panel detected at frame "
+            << (run->result.detected_frame ? std::to_string(*run->result.detected_frame) : "none");
+  auto ground_truth = openTruth(sum->out_dir);
+  if (ground_truth) {
+    auto ev = evaluateTrackResult(run->result, *ground_truth);
+    if (ev)
+      std::cout << "; against the ground truth: MF 2D RMSE " << ev->both.visible.rmse_norm
+                << " px (visible), MF 3D RMSE X/Y/Z " << ev->mf_3d.rmse.x() * 1e3 << " / "
+                << ev->mf_3d.rmse.y() * 1e3 << " / " << ev->mf_3d.rmse.z() * 1e3
+                << " mm, inter-frame translation RMSE " << ev->translation.rmse_norm * 1e3 << " mm";
+    else
+      std::cout << "; not scored (" << ev.message() << ")";
+  }
+  std::cout << ".\n";
+
+  if (a.has("gui")) {
+    // The station window is installed next to this program.
+    const fs::path gui = fs::read_symlink("/proc/self/exe", ec).parent_path() / "panelmark-gui";
+    if (!fs::exists(gui)) return fail("--gui: " + gui.string() + " not found (build with PANELMARK_BUILD_GUI=ON)");
+    std::cout << "opening the station window on the same recording (" << gui.string() << ")\n";
+    std::cout.flush();
+    const std::string cmd = "'" + gui.string() + "' --store '" + store + "' --dataset '" + sum->out_dir +
+                            "' --panel-type '" + p.panel_type + "' --start";
+    if (std::system(cmd.c_str()) != 0) return fail("the station window exited with an error");
+  }
   return kExitOk;
 }
 
@@ -97,7 +148,8 @@ Command makeDemoCommand() {
                  .summary = "Run the demonstration on the embedded default station.",
                  .options = {{"out", "DIR", "folder for the demo's files [default: a temp folder]"},
                              {"seed", "N", "random seed", false, false, "1"},
-                             {"frames", "N", "frame pairs of the simulated door-all sequence", false, false, "20"}},
+                             {"frames", "N", "frame pairs of the simulated door-all sequence", false, false, "20"},
+                             {"gui", "", "then replay the run in the station window (needs a display)"}},
                  .run = runDemo};
 }
 
