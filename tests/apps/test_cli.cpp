@@ -25,7 +25,10 @@ Run panelmark(const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / ("pm_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string out = (dir / "out").string(), err = (dir / "err").string();
-  const std::string bin = std::string(std::getenv("PANELMARK_BIN")) + "/panelmark";
+  // ctest sets PANELMARK_BIN; run by hand, the binary sits next to this test.
+  const char* env = std::getenv("PANELMARK_BIN");
+  const std::string bin = (env ? fs::path(env) : fs::read_symlink("/proc/self/exe").parent_path()).string() +
+                          "/panelmark";
   const int status = std::system((bin + " " + args + " >" + out + " 2>" + err).c_str());
   auto slurp = [](const std::string& p) {
     std::ifstream in(p);
@@ -96,6 +99,10 @@ TEST(Cli, DemoRunsHeadlessAndReportsAccuracy) {
   EXPECT_TRUE(fs::exists(dir / "door-all" / "station.json"));
   EXPECT_TRUE(fs::exists(dir / "door-all" / "frames" / "000001_R.png"));
   EXPECT_NE(r.out.find("rendered 2 stereo frame pairs of scenario door-all"), std::string::npos) << r.out;
+  // The estimator ran on it through the station sessions and the run is in the demo store.
+  EXPECT_NE(r.out.find("estimator: panel type 'door' set up"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("run 1 completed, 2 frames"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "store" / "panelmark.db"));
   fs::remove_all(dir);
 }
 
