@@ -10,6 +10,7 @@ target_sources(pm_engine PRIVATE
   setup_controller.cpp
   object_detector.cpp
   reinitialization_controller.cpp
+  mf_local_search.cpp
   panel_type_config.cpp
   initialization_folder.cpp
   detector_comparison.cpp

@@ -33,7 +33,11 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
                                                 search_scale_steps, search_foreshortening_min,
                                                 search_foreshortening_steps, search_margin_px,
                                                 ecc_refinement, ecc_resolution, ecc_full_resolution,
-                                                ecc_iterations, ecc_epsilon, refine_lk, gate,
+                                                ecc_iterations, ecc_epsilon, refine_lk, local_search,
+                                                local_patch_px, local_radius_px, local_min_zncc,
+                                                local_ambiguity_zncc, local_min_contrast_grey,
+                                                local_epipolar_band, local_epipolar_band_px,
+                                                local_gate, gate,
                                                 stereo_lk, refinement, sampson_iterations)
 
 namespace {

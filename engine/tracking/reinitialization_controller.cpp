@@ -1,6 +1,7 @@
 #include "engine/tracking/reinitialization_controller.h"
 
 #include <algorithm>
+#include <functional>
 #include <sstream>
 
 #include <opencv2/calib3d.hpp>
@@ -9,6 +10,7 @@
 
 #include "engine/tracking/coarse_gate.h"
 #include "engine/tracking/lk_registration.h"
+#include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/stereo_initialization.h"
 #include "engine/tracking/topology_buffers.h"
@@ -187,10 +189,12 @@ struct ViewRegistration {
 
 // Registration of one view's init frame to its current frame (4.2.2) with the coarse alignment
 // and the coarse gate (5.4.3.2).
+// `allowed` (may be empty) restricts the per-MF local search (CamR: the epipolar band).
 Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
                                         const std::vector<Vec2>& init_mfs,
                                         const ReinitializationOptions& o, View view,
-                                        std::vector<SupervisionEvent>* events) {
+                                        std::vector<SupervisionEvent>* events,
+                                        const std::function<bool(int, const Vec2&)>& allowed = {}) {
   const size_t n = init_mfs.size();
   const char* name = viewName(view);
   const auto count = [](const std::vector<bool>& v) { return std::count(v.begin(), v.end(), true); };
@@ -253,7 +257,28 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
       s << "registration LK residual " << m.residual[i];
       events->push_back({"lk_rejected", view, static_cast<int>(i), s.str()});
     }
-  GateResult g = coarseGate(reference, from, m.points, m.valid, o.gate, view, events);
+  const bool local = o.coarse_alignment && o.local_search;
+  if (local) {
+    // The alignment's LK matches only refined H; each MF is now found on its own around H's
+    // prediction (see ReinitializationOptions::local_search).
+    const LocalMatches lm = localSearch(init, cur, init_mfs, out.H,
+                                        {.patch_px = o.local_patch_px, .radius_px = o.local_radius_px,
+                                         .min_score = o.local_min_zncc,
+                                         .ambiguity = o.local_ambiguity_zncc,
+                                         .min_contrast = o.local_min_contrast_grey},
+                                        allowed);
+    for (size_t i = 0; i < n; ++i) {
+      m.points[i] = lm.points[i];
+      m.valid[i] = lm.valid[i];
+      if (!lm.valid[i] && events) {
+        std::ostringstream s;
+        s << "local ZNCC peak " << lm.score[i];
+        events->push_back({"local_search_rejected", view, static_cast<int>(i), s.str()});
+      }
+    }
+  }
+  const CoarseGateOptions& gate = local ? o.local_gate : o.gate;
+  GateResult g = coarseGate(reference, from, m.points, m.valid, gate, view, events);
   if (!g.winner_found && count(m.valid) < static_cast<long>(n)) {
     if (!o.coarse_alignment)
       return makeError(std::string("re-initialization: no winning MF pair in the ") + name +
@@ -261,7 +286,7 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
     // No winning pair: the alignment's own prediction is a consistent topology; keep the LK
     // matches that agree with it and take the prediction for the others (Shi-Tomasi follows).
     for (size_t i = 0; i < n; ++i) {
-      const bool keep = m.valid[i] && (m.points[i] - reference[i]).cwiseAbs().maxCoeff() <= o.gate.accept_radius_px;
+      const bool keep = m.valid[i] && (m.points[i] - reference[i]).cwiseAbs().maxCoeff() <= gate.accept_radius_px;
       g.points[i] = keep ? m.points[i] : reference[i];
       g.accepted[i] = keep;
       if (!keep && events) events->push_back({"alignment_only", view, static_cast<int>(i), "position from the coarse alignment"});
@@ -296,7 +321,22 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
   // CamR: registered to its own init frame; the coarse alignment predicts CamR's topology. The
   // refined CamL result then guides every CamR MF the gate did not keep: stereo LK from the
   // current CamL MF (the set-up's 7-level, 7x7 matching), started at the gate's estimate.
-  auto rr = registerView(init.init_right, *gr, init.mf_right, o, View::Right, &res.events);
+  // CamR's local search stays in a band around the epipolar line of each refined CamL MF.
+  std::function<bool(int, const Vec2&)> band;
+  std::vector<Eigen::Vector3d> lines;
+  if (o.local_epipolar_band) {
+    const Mat3 F = rig.fundamental();  // x_L^T F x_R = 0, ideal pixels
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d l = F.transpose() * rig.left.undistort(fl.points[i]).homogeneous();
+      const double s = l.head<2>().norm();
+      lines.push_back(s > 0 ? Eigen::Vector3d(l / s) : Eigen::Vector3d::Zero());
+    }
+    band = [&](int i, const Vec2& p) {
+      if (lines[i].head<2>().isZero()) return true;
+      return std::abs(lines[i].dot(rig.right.undistort(p).homogeneous())) <= o.local_epipolar_band_px;
+    };
+  }
+  auto rr = registerView(init.init_right, *gr, init.mf_right, o, View::Right, &res.events, band);
   if (!rr) return rr.error();
   {
     std::vector<int> redo;

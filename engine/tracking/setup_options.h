@@ -114,6 +114,31 @@ struct ReinitializationOptions {
   // LK from the warped init frame: the residual motion after alignment is ~10 px at most, which 4
   // levels cover (the ROI-sized images are too small for 7).
   LkOptions refine_lk{.pyramid_levels = 4, .window_px = 7};
+  // Per-MF local search after the alignment (issue 5): one homography is 3-12 px off on the
+  // curved skin, and LK from the warped frame fails where the recess shading changes with the
+  // panel's angle. Each MF's init patch, warped by the homography, is found by ZNCC in a small
+  // window of the current frame (normalization absorbs the shading's gain/offset); the corner
+  // refinement below then takes the position from the CURRENT image, not from the template.
+  bool local_search = true;
+  int local_patch_px = 21;           // the MF's 21x21 neighbourhood (the 4.2.4 patch size)
+  int local_radius_px = 12;          // covers the homography's 3-12 px error on the curved skin
+  double local_min_zncc = 0.5;       // a weaker peak is no match (replenished by the gate)
+  // ZNCC peaks within this of the best are ambiguous (a neighbouring corner of the same shape,
+  // seen on the synthetic panel 17 px away at 0.976 vs 0.966): the nearest to the prediction wins.
+  double local_ambiguity_zncc = 0.05;
+  // A template flatter than this (grey-level std. dev.) cannot be correlated: the sensor
+  // noise's sigma of ~2 grey levels (see LkOptions::residual_max).
+  double local_min_contrast_grey = 2.0;
+  // Optionally, CamR's search is restricted to a band around the epipolar line of the refined
+  // CamL MF (F of the rig, ideal pixels; calibration + Shi-Tomasi error ~1 px, band twice it).
+  // Off by default: on the simulator grid it never helped and it carries a wrong CamL MF into
+  // CamR (theta_Y +30, dz 0: CamR 3.95 px RMS with the band, 0.56 without; docs/estimator.md).
+  bool local_epipolar_band = false;
+  double local_epipolar_band_px = 2.0;
+  // Gate of the local matches (5.4.3.2 tolerances for the winning pair), but a match is kept
+  // when within the search window of the winners' prediction: that prediction is the
+  // homography's topology, itself up to local_radius_px off on the curved skin.
+  CoarseGateOptions local_gate{.accept_radius_px = 12.0};
   CoarseGateOptions gate;            // same thresholds as 5.4.3.1 (5.4.3.2)
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.

@@ -19,6 +19,7 @@
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/panel_type_config.h"
+#include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
 #include "tests/engine/tracking/setup_scene.h"
@@ -344,6 +345,39 @@ TEST(DetectorComparison, ShiTomasiFindsTheMfCornersAndOcclusionsAreNotCounted) {
   std::vector<ComparisonFrame> shifted = frames;
   for (auto& fr : shifted) for (auto& m : fr.mfs) m += Vec2(0, 30);
   EXPECT_LT(compareDetectors(shifted)[2].success_percentage, 40.0);
+}
+
+}  // namespace
+}  // namespace pm
+
+namespace pm {
+namespace {
+
+// Per-MF local search (mf_local_search.h): finds a shifted corner under a contrast change,
+// rejects a flat window and one that leaves the image, and honours the position constraint.
+// (The ambiguity rule is exercised by the synthetic grid: theta_Y -30, dz +45 picks a
+// neighbouring corner 17 px away without it.)
+TEST(MfLocalSearch, FindsTheShiftedCornerAndRejectsFlatOrOutsideWindows) {
+  cv::Mat init(120, 160, CV_8U, cv::Scalar(60));
+  cv::rectangle(init, cv::Rect(70, 50, 30, 30), cv::Scalar(200), cv::FILLED);  // corner at (70, 50)
+  // Current frame: the square moved by (+5, -3) with a contrast change (shading).
+  cv::Mat cur(120, 160, CV_8U, cv::Scalar(40));
+  cv::rectangle(cur, cv::Rect(75, 47, 30, 30), cv::Scalar(230), cv::FILLED);
+  const std::vector<Vec2> mfs{{70, 50}, {30, 30}, {3, 3}};
+  const LocalMatches m = localSearch(init, cur, mfs, Mat3::Identity(), {});
+  ASSERT_EQ(m.points.size(), 3u);
+  EXPECT_TRUE(m.valid[0]);
+  EXPECT_GT(m.score[0], 0.9);
+  EXPECT_LT((m.points[0] - Vec2(75, 47)).norm(), 0.6) << m.points[0].transpose();
+  EXPECT_FALSE(m.valid[1]) << "flat window, score " << m.score[1];
+  EXPECT_FALSE(m.valid[2]) << "window leaves the image";
+  // A constraint that forbids the true position: whatever is returned respects it.
+  const LocalMatches c = localSearch(init, cur, {mfs[0]}, Mat3::Identity(), {},
+                                     [](int, const Vec2& p) { return p.x() > 78; });
+  if (c.valid[0]) {
+    EXPECT_GT(c.points[0].x(), 77.5);
+  }
+  EXPECT_LT(c.score[0], m.score[0]);
 }
 
 }  // namespace
