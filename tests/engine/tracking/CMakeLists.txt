@@ -11,5 +11,5 @@ panelmark_test(test_setup
   SOURCES
     test_setup.cpp
     test_setup_sim.cpp
-  LIBS pm_engine
+  LIBS pm_engine pm_db
   LABELS engine)
