@@ -46,6 +46,8 @@ BUILD_DIR=${BUILD_DIR:-build}
 # ccache keys on paths relative to the checkout, so a clean clone elsewhere reuses the cache.
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-true}
+# The engine is built with a precompiled header; ccache caches such compilations only with these.
+export CCACHE_SLOPPINESS=${CCACHE_SLOPPINESS:-pch_defines,time_macros,include_file_mtime,include_file_ctime}
 JOBS=${JOBS:-$(nproc)}
 
 configure_and_build() {
