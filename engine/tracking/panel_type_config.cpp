@@ -22,9 +22,10 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SignaturePatchOptions, patch_px, bdiff_ratio,
                                                 max_over_mf_roi, min_threshold_grey)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
-                                                sampson_iterations)
+                                                sampson_iterations, stereo_restore_epipolar_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similarity_min,
-                                                arrival_camera, required_mfs)
+                                                arrival_camera, required_mfs,
+                                                localization_tolerance_px, max_similarity_threshold)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registration_lk,
                                                 coarse_alignment, alignment_inlier_px,
                                                 alignment_min_inliers, alignment_iterations,

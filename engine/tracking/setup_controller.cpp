@@ -59,7 +59,8 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
       rep.events.push_back({"not_refined", View::Left, static_cast<int>(i),
                             "no Shi-Tomasi corner in the 9x9 window; the click is kept"});
   // 4.2.1 / 5.4.3.1: CamR correspondences.
-  auto stereo = matchStereoMfs(*il, *ir, left.points, o.stereo_lk, o.gate, o.refinement, &rep.events);
+  auto stereo = matchStereoMfs(*il, *ir, left.points, o.stereo_lk, o.gate, o.refinement, &rep.events,
+                               &rig, o.stereo_restore_epipolar_px);
   if (!stereo) return makeError("set-up: " + stereo.message());
   rep.refined_right = stereo->refined;
   // 5.4.3.1: Sampson, twice; triangulation.

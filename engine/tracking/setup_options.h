@@ -62,6 +62,11 @@ struct SetupOptions {
   CoarseGateOptions gate;          // 5.4.3.1
   SignaturePatchOptions patch;     // 4.2.4
   int sampson_iterations = 2;      // Sampson's first-order correction, applied twice (5.4.3.1)
+  // Our addition: the gate predicts a moved CamR MF from CamL's topology, which differs from
+  // CamR's by the spread of disparities over the panel. When the predicted position has no corner
+  // in its window but the MF's own LK match refines to one lying within this distance of the CamL
+  // MF's epipolar line (F from the calibration, ideal pixels), the LK match is kept. 0 = off.
+  double stereo_restore_epipolar_px = 1.0;
 };
 
 struct DetectionOptions {

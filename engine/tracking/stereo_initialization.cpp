@@ -15,7 +15,8 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
                                               const std::vector<Vec2>& mf_left, const LkOptions& lk,
                                               const CoarseGateOptions& gate,
                                               const MfRefinementOptions& refinement,
-                                              std::vector<SupervisionEvent>* events) {
+                                              std::vector<SupervisionEvent>* events,
+                                              const StereoRig* rig, double restore_epipolar_px) {
   const LkMatches m = trackLk(left, right, mf_left, lk);
   for (size_t i = 0; i < mf_left.size(); ++i)
     if (!m.valid[i] && events) {
@@ -37,7 +38,26 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
                        "for MF(s) " + missing.str());
   }
   // Shi-Tomasi refinement in CamR, on the ROI of the gated matches (5.4.3.1).
-  const RefinedMfs r = refineMfs(right, g.points, refinement);
+  RefinedMfs r = refineMfs(right, g.points, refinement);
+  // A gate-moved MF with no corner at its predicted position: its own LK match is kept when that
+  // refines to a corner on the CamL MF's epipolar line (SetupOptions::stereo_restore_epipolar_px).
+  if (rig && restore_epipolar_px > 0) {
+    const Mat3 F = rig->fundamental();
+    for (size_t i = 0; i < mf_left.size(); ++i) {
+      if (r.refined[i] || !m.valid[i] || (m.points[i] - g.points[i]).norm() < 1e-9) continue;
+      const RefinedMfs lk = refineMfs(right, {m.points[i]}, refinement);
+      if (!lk.refined[0]) continue;
+      const auto d = epipolarDistances(F, rig->left.undistort(mf_left[i]), rig->right.undistort(lk.points[0]));
+      if (d.right_px > restore_epipolar_px) continue;
+      r.points[i] = lk.points[0];
+      r.refined[i] = true;
+      if (events) {
+        std::ostringstream s;
+        s << "gate prediction had no corner; LK match kept (" << d.right_px << " px from the epipolar line)";
+        events->push_back({"lk_restored", View::Right, static_cast<int>(i), s.str()});
+      }
+    }
+  }
   out.right = r.points;
   out.refined = r.refined;
   if (events)

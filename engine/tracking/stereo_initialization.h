@@ -28,7 +28,9 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
                                               const std::vector<Vec2>& mf_left,
                                               const LkOptions& lk, const CoarseGateOptions& gate,
                                               const MfRefinementOptions& refinement,
-                                              std::vector<SupervisionEvent>* events);
+                                              std::vector<SupervisionEvent>* events,
+                                              const StereoRig* rig = nullptr,
+                                              double restore_epipolar_px = 0.0);
 
 struct CorrectedStereoMfs {
   std::vector<Vec2> left, right;  // Sampson-corrected, back in image pixels
