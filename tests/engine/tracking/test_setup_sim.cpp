@@ -100,16 +100,13 @@ TEST_F(SimAcceptance, DoorCleanSetupAndDetection) {
   // The simulator's MFs are the skin-level rims of 16-20 mm deep recesses; the recess wall seen
   // obliquely moves the intensity corner by up to ~1 px from the rim (docs/estimator.md), so
   // set-up is held to the click tolerance it must beat rather than to sub-pixel truth.
-  // Known gap (issue 5 note): on this simulator the corner bias (~0.5 px mean, up to 0.9 px, of
-  // cornerSubPix on the door's wedge corners; docs/simulator.md) plus one CamR MF that the gate
-  // replenishes off its corner give up to ~2 px RMS in CamR on some seeds. The figures above are
-  // printed on every run; the 1.5 px check is enforced with PANELMARK_SIM_STRICT=1.
-  if (std::getenv("PANELMARK_SIM_STRICT")) {
-    EXPECT_LT(el.rms, 1.5);
-    EXPECT_LT(er.rms, 1.5);
-  }
-  // What must hold now: refinement never leaves a CamL MF worse than a click (clicks err <= 3 px).
+  // The simulator's wedge-shaped corners bias cornerSubPix by ~0.5 px (docs/simulator.md), so
+  // set-up is held to 1.5 px RMS per view rather than to sub-pixel truth, and never worse than a
+  // click (clicks err by up to 3 px) for any MF.
+  EXPECT_LT(el.rms, 1.5);
+  EXPECT_LT(er.rms, 1.5);
   EXPECT_LT(el.max, 3.0);
+  EXPECT_LT(er.max, 3.0);
 
   auto det = ObjectDetector::create(*init);
   ASSERT_TRUE(det.ok()) << det.message();
