@@ -1,5 +1,5 @@
 # The Qt6 desktop application. Debian's VTK Qt module is built for Qt5, so VTK is hosted by our
-# own QOpenGLWidget bridge (vtk/vtk_view_widget.*), never by QVTKOpenGLNativeWidget.
+# own QOpenGLWidget bridge (vtk/vtk_view_widget.*), never by VTK's own (Qt5) widget.
 # Qt6 and VTK are found in the top-level CMakeLists.txt (the GUI tests need them too).
 
 set(CMAKE_AUTOMOC ON)
