@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -9,6 +10,16 @@
 #include "engine/tracking/signature_patch.h"
 
 namespace pm {
+
+std::string describeDetection(const CameraDetection& c) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(2);
+  s << "confidence " << c.confidence << "/" << c.ratios.size() << "; ratio/threshold";
+  for (size_t i = 0; i < c.ratios.size(); ++i)
+    s << " " << c.ratios[i] << "/" << (i < c.thresholds.size() ? c.thresholds[i] : 0.0);
+  return s.str();
+}
 
 Expected<ObjectDetector> ObjectDetector::create(const InitializationData& init,
                                                 const DetectionOptions& options) {
@@ -32,6 +43,10 @@ Expected<ObjectDetector> ObjectDetector::create(const InitializationData& init,
     c.background = *bgs[v];
     c.patches = *patches[v];
     c.patch_rects = *rects[v];
+    c.init_frame = v == 0 ? init.init_left : init.init_right;
+    if (!c.init_frame.empty()) cv::pyrDown(c.init_frame, c.init_half);
+    if (!c.init_frame.empty() && (c.init_frame.size() != c.background.size() || c.init_frame.type() != CV_8UC1))
+      return makeError(std::string("object detection: the ") + name + " init frame does not match the background");
     for (int i = 0; i < n; ++i) {
       const cv::Rect& r = c.patch_rects[i];
       if (r.area() == 0 || (r & cv::Rect(0, 0, c.background.cols, c.background.rows)) != r ||
@@ -86,23 +101,31 @@ CameraDetection ObjectDetector::processCamera(View view, const cv::Mat& grey) co
   return out;
 }
 
+Expected<cv::Mat> ObjectDetector::toGrey(View view, const cv::Mat& m) const {
+  const cv::Mat& bg = cams_[static_cast<int>(view)].background;
+  const char* name = viewName(view);
+  if (m.empty()) return makeError(std::string("object detection: the ") + name + " frame is empty");
+  if (m.size() != bg.size()) {
+    std::ostringstream s;
+    s << "object detection: the " << name << " frame is " << m.cols << "x" << m.rows
+      << " but the panel type's background is " << bg.cols << "x" << bg.rows;
+    return makeError(s.str());
+  }
+  if (m.type() == CV_8UC1) return m;
+  if (m.type() != CV_8UC3)
+    return makeError(std::string("object detection: the ") + name + " frame is not 8-bit grey or BGR");
+  cv::Mat grey;
+  cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
 Expected<DetectionResult> ObjectDetector::process(const cv::Mat& left, const cv::Mat& right) const {
   cv::Mat grey[2];
   const cv::Mat* in[2] = {&left, &right};
   for (int v = 0; v < 2; ++v) {
-    const cv::Mat& m = *in[v];
-    const cv::Mat& bg = cams_[v].background;
-    const char* name = viewName(static_cast<View>(v));
-    if (m.empty()) return makeError(std::string("object detection: the ") + name + " frame is empty");
-    if (m.size() != bg.size()) {
-      std::ostringstream s;
-      s << "object detection: the " << name << " frame is " << m.cols << "x" << m.rows
-        << " but the panel type's background is " << bg.cols << "x" << bg.rows;
-      return makeError(s.str());
-    }
-    if (m.type() == CV_8UC1) grey[v] = m;
-    else if (m.type() == CV_8UC3) cv::cvtColor(m, grey[v], cv::COLOR_BGR2GRAY);
-    else return makeError(std::string("object detection: the ") + name + " frame is not 8-bit grey or BGR");
+    auto g = toGrey(static_cast<View>(v), *in[v]);
+    if (!g) return g.error();
+    grey[v] = *g;
   }
   DetectionResult r;
   const View first = options_.arrival_camera;
@@ -115,6 +138,137 @@ Expected<DetectionResult> ObjectDetector::process(const cv::Mat& left, const cv:
     r.detected = b.confidence >= required_;
   }
   return r;
+}
+
+PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const {
+  const CameraModel& c = cams_[static_cast<int>(view)];
+  const int R = std::max(0, options_.arrival_search_px);
+  PanelOffset out;
+  if (c.init_frame.empty()) return out;
+  // Each MF's 21x21 init neighbourhood is searched by ZNCC within +-R px. Grey levels, not the
+  // binary signature: a turned panel's shading changes which pixels differ from the background
+  // (door-rotated: the signature correlates <= 0.37 at its true place), while ZNCC absorbs the
+  // shading's gain and offset and keeps the recess edges.
+  // Coarse to fine, for speed: at half resolution (one pyrDown) over +-R, then at full
+  // resolution over +-1 half-resolution pixel (+-2 px) around that peak; the score is the full-
+  // resolution ZNCC.
+  const int Rh = (R + 1) / 2, F = 2;
+  // Only the MFs' region (even-aligned) is processed; copyMakeBorder of a ROI takes the real
+  // neighbouring pixels where the image has them and replicates the border elsewhere.
+  const int P = 2 * Rh + F;
+  const cv::Rect image(0, 0, grey.cols, grey.rows);
+  const int x0 = c.mf_roi.x & ~1, y0 = c.mf_roi.y & ~1;
+  const cv::Rect region = cv::Rect(x0, y0, (c.mf_roi.br().x - x0 + 1) & ~1, (c.mf_roi.br().y - y0 + 1) & ~1) & image;
+  cv::Mat half, padded;
+  cv::copyMakeBorder(grey(region), padded, P, P, P, P, cv::BORDER_REPLICATE);
+  cv::pyrDown(padded, half);
+  // half(u, v) is the full-resolution pixel (region.x - P + 2u, region.y - P + 2v); P is even.
+  const cv::Rect half_image(0, 0, c.init_half.cols, c.init_half.rows);
+  std::vector<double> dx, dy, score;
+  cv::Mat res;
+  for (size_t i = 0; i < c.patch_rects.size(); ++i) {
+    const cv::Rect& r = c.patch_rects[i];
+    const cv::Rect rh = cv::Rect(r.x / 2, r.y / 2, std::max(1, r.width / 2), std::max(1, r.height / 2)) & half_image;
+    cv::Point coarse(0, 0);
+    // The search window's top-left in `half`: the MF's half-resolution rect moved by -Rh.
+    const int hx = rh.x - (region.x - P) / 2 - Rh, hy = rh.y - (region.y - P) / 2 - Rh;
+    if (rh.area() > 0 && hx >= 0 && hy >= 0 && hx + rh.width + 2 * Rh <= half.cols &&
+        hy + rh.height + 2 * Rh <= half.rows) {
+      cv::matchTemplate(half(cv::Rect(hx, hy, rh.width + 2 * Rh, rh.height + 2 * Rh)),
+                        c.init_half(rh), res, cv::TM_CCOEFF_NORMED);
+      cv::patchNaNs(res, 0.0);
+      cv::Point at;
+      cv::minMaxLoc(res, nullptr, nullptr, nullptr, &at);
+      coarse = cv::Point(2 * (at.x - Rh), 2 * (at.y - Rh));
+    }
+    cv::matchTemplate(padded(cv::Rect(r.x - region.x + coarse.x - F + P, r.y - region.y + coarse.y - F + P,
+                                      r.width + 2 * F, r.height + 2 * F)),
+                      c.init_frame(r), res, cv::TM_CCOEFF_NORMED);
+    cv::patchNaNs(res, 0.0);
+    double best = 0.0;
+    cv::Point at;
+    cv::minMaxLoc(res, nullptr, &best, nullptr, &at);
+    dx.push_back(coarse.x + at.x - F);
+    dy.push_back(coarse.y + at.y - F);
+    score.push_back(best);
+  }
+  // Only the MFs matched at the acceptance level count (an occluded MF finds nothing there); the
+  // median of their displacements is robust to an MF matched to a look-alike corner.
+  std::vector<double> mx, my, ms;
+  for (size_t i = 0; i < score.size(); ++i)
+    if (score[i] >= options_.arrival_min_zncc) {
+      mx.push_back(dx[i]);
+      my.push_back(dy[i]);
+      ms.push_back(score[i]);
+    }
+  out.matched = int(ms.size());
+  if (ms.empty()) return out;
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  out.offset = Vec2(median(mx), median(my));
+  out.offset_px = out.offset.norm();
+  out.similarity = median(ms);
+  out.interior = std::abs(out.offset.x()) < R && std::abs(out.offset.y()) < R;
+  return out;
+}
+
+Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv::Mat& right) {
+  ArrivalDecision d;
+  auto sig = detector_.process(left, right);
+  if (!sig) return sig.error();
+  d.signatures = *sig;
+  const DetectionOptions& o = detector_.options();
+  if (!o.arrival_rule) {
+    if (sig->detected) d.reason = DetectionReason::Localized;
+    return d;
+  }
+  d.measured = true;
+  d.present = true;
+  const cv::Mat* in[2] = {&left, &right};
+  // As in Fig. 4.9: the arrival camera first, the other one only once the part is present there.
+  const int first = static_cast<int>(o.arrival_camera);
+  for (int v : {first, 1 - first}) {
+    if (!d.present) break;
+    auto g = detector_.toGrey(static_cast<View>(v), *in[v]);
+    if (!g) return g.error();
+    d.offset[v] = detector_.measureOffset(static_cast<View>(v), *g);
+    d.offset_px = std::max(d.offset_px, d.offset[v].offset_px);
+    d.present = d.present && d.offset[v].interior && d.offset[v].matched >= o.arrival_min_matched_fraction * detector_.mfCount();
+  }
+  // Background subtraction cannot tell a lighting change from an arrival (door-light: the
+  // signatures were all reached at frame 7, 33 px before the init pose), so a full signature
+  // set counts only when the measured offset confirms it.
+  if (sig->detected && d.present && d.offset_px <= o.localization_tolerance_px) {
+    d.reason = DetectionReason::Localized;
+  } else if (d.present) {
+    // Moving away from the closest pose seen, or past the init pose (the offset turned round).
+    const bool receding = best_offset_px_ >= 0.0 && d.offset_px > best_offset_px_ + o.arrival_hysteresis_px;
+    const bool passed = best_offset_px_ >= 0.0 && d.offset[0].offset.dot(best_offset_[0]) < 0.0 &&
+                        d.offset[1].offset.dot(best_offset_[1]) < 0.0;
+    if (receding || passed) {
+      d.reason = DetectionReason::Arrived;
+    } else if (best_offset_px_ < 0.0 || d.offset_px < best_offset_px_) {
+      best_offset_px_ = d.offset_px;
+      best_offset_[0] = d.offset[0].offset;
+      best_offset_[1] = d.offset[1].offset;
+    }
+  }
+  d.best_offset_px = best_offset_px_;
+  return d;
+}
+
+std::string describeArrival(const ArrivalDecision& d) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(2);
+  for (int v = 0; v < 2; ++v)
+    s << (v ? "; " : "") << viewName(static_cast<View>(v)) << " offset (" << d.offset[v].offset.x() << ", "
+      << d.offset[v].offset.y() << ") px from " << d.offset[v].matched << " MFs, ZNCC " << d.offset[v].similarity
+      << (d.offset[v].interior ? "" : " (window edge)");
+  s << "; " << (d.present ? "present" : "not present") << ", best offset " << d.best_offset_px << " px";
+  return s.str();
 }
 
 }  // namespace pm

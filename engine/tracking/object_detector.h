@@ -7,6 +7,7 @@
 // part is detected when both reach N_MF.
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/core/expected.h"
@@ -28,6 +29,34 @@ struct DetectionResult {
   const CameraDetection& camera(View v) const { return v == View::Left ? left : right; }
 };
 
+// The panel's image offset from its init pose in one view (DetectionOptions::arrival_rule):
+// every MF's init neighbourhood is found by ZNCC near its init position; medians over the MFs
+// that match.
+struct PanelOffset {
+  int matched = 0;             // MFs whose best ZNCC reaches arrival_min_zncc
+  Vec2 offset = Vec2::Zero();  // px, their median displacement (current = init + offset)
+  double offset_px = 0.0;      // |offset|
+  double similarity = 0.0;     // their median ZNCC
+  bool interior = false;       // the offset lies strictly inside the searched window
+};
+
+// Why the part counted as detected this frame.
+enum class DetectionReason { None, Localized, Arrived };
+
+struct ArrivalDecision {
+  DetectionResult signatures;   // the thesis rule with per-MF thresholds (ObjectDetector::process)
+  bool measured = false;        // offsets below were measured (the signatures did not fire)
+  PanelOffset offset[2];        // per view
+  double offset_px = 0.0;       // the worse view's |offset|
+  bool present = false;         // both views: enough MFs matched, offset inside the window
+  double best_offset_px = -1.0; // smallest offset_px while present so far (-1: none yet)
+  DetectionReason reason = DetectionReason::None;
+  bool detected() const { return reason != DetectionReason::None; }
+};
+
+// "confidence C/N; ratio/threshold per MF", for the detection_check event.
+std::string describeDetection(const CameraDetection& c);
+
 class ObjectDetector {
  public:
   // Fails when the initialization data has no MFs, no backgrounds or no patches.
@@ -38,11 +67,17 @@ class ObjectDetector {
   // Stateless between calls: every frame pair is judged on its own (Fig. 4.9 restarts at CamL).
   Expected<DetectionResult> process(const cv::Mat& left, const cv::Mat& right) const;
 
+  // The panel's offset from its init pose in one view (grey frame of the background's size).
+  PanelOffset measureOffset(View view, const cv::Mat& grey) const;
+
   const DetectionOptions& options() const { return options_; }
+  int mfCount() const { return int(cams_[0].patches.size()); }
 
  private:
+  friend class ArrivalDetector;
   ObjectDetector() = default;
   CameraDetection processCamera(View view, const cv::Mat& grey) const;
+  Expected<cv::Mat> toGrey(View view, const cv::Mat& frame) const;
 
   struct CameraModel {
     cv::Mat background;
@@ -50,10 +85,32 @@ class ObjectDetector {
     std::vector<cv::Mat> patches;       // CV_8U 0/1, the rect's size
     std::vector<double> thresholds;     // per-MF similarity threshold (DetectionOptions)
     cv::Rect mf_roi;                    // union of the patch rects
+    cv::Mat init_frame, init_half;      // grey init frame and its pyrDown (arrival rule)
   };
   CameraModel cams_[2];
   DetectionOptions options_;
   int required_ = 0;
 };
+
+// Detection over a sequence (DetectionOptions::arrival_rule): "localized" when the signatures
+// (ObjectDetector::process, thesis 4.2.4) are all reached and the measured offset confirms it
+// (<= localization_tolerance_px in both views); "arrived" once the measured offset has passed its
+// minimum (the part is as close to the init pose as it gets). Without arrival_rule: the
+// signatures alone.
+class ArrivalDetector {
+ public:
+  explicit ArrivalDetector(ObjectDetector detector) : detector_(std::move(detector)) {}
+  // One frame pair, in order. Errors as ObjectDetector::process (state untouched).
+  Expected<ArrivalDecision> process(const cv::Mat& left, const cv::Mat& right);
+  const ObjectDetector& detector() const { return detector_; }
+
+ private:
+  ObjectDetector detector_;
+  double best_offset_px_ = -1.0;
+  Vec2 best_offset_[2] = {Vec2::Zero(), Vec2::Zero()};
+};
+
+// "offset L (dx, dy) sim s, R ...; best b", for the detection_check event.
+std::string describeArrival(const ArrivalDecision& d);
 
 }  // namespace pm

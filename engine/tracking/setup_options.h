@@ -81,6 +81,36 @@ struct DetectionOptions {
   // tolerance in x or y (never below T_ratio, never above the cap). 0 = the thesis' fixed T_ratio.
   double localization_tolerance_px = 10.0;  // issue 5: "every MF within 10 px"
   double max_similarity_threshold = 0.95;   // leaves room for ~5% noise-flipped pixels
+  // Arrival rule (our addition, issue 5). A panel that arrives turned or closer than at set-up
+  // never brings every MF within the tolerance, and its binary signatures change with its
+  // shading (door-rotated, 15 deg / 20 cm: MF 1's patch similarity falls from 0.93 to 0.07 as
+  // the panel turns, and no per-MF threshold set is ever reached in CamL), while the thesis'
+  // T_ratio alone fires ~4 frames early on a straight arrival. So when the signatures do not
+  // fire, the panel's offset from its init pose is measured: each MF's init neighbourhood is
+  // found by ZNCC within +-arrival_search_px of its init position (per view, median displacement
+  // of the matched MFs). A full signature set counts only when that offset is within the
+  // tolerance (a lighting change saturates |I - B| and fills the signatures anywhere).
+  // The part "has arrived" when that offset (worse view) has passed its minimum: it exceeds the
+  // smallest offset seen while the part was present by arrival_hysteresis_px, or it has turned
+  // round in both views (the panel went past its init pose). Re-initialization (4.2.2) then
+  // registers the actual pose, which it does for theta_Y +-30 deg and dz +-45 cm.
+  bool arrival_rule = true;
+  // The MFs' offset at the closest approach of a turned / shifted arrival: theta_Y = 30 deg
+  // foreshortens a 300 px MF spread by 13% (+-20 px at its ends), dz = 45 cm scales it by 15%.
+  int arrival_search_px = 32;
+  // The offsets are integer-pixel ZNCC peaks; noise moves a peak by a pixel: 2 px separate
+  // "moving away" from jitter.
+  double arrival_hysteresis_px = 2.0;
+  // An MF is matched when its best ZNCC reaches the acceptance level of the thesis' variance-
+  // normalized correlation (5.4.2.2, VncOptions::min_score). Measured on the simulator: a 21x21
+  // MF neighbourhood finds 0.5-0.7 somewhere on a textureless panel (or background) within the
+  // window before the panel has arrived, and 0.84-0.97 at its true place, turned 15 deg or not.
+  double arrival_min_zncc = 0.8;
+  // A view counts as "present" when at least this fraction of its MFs is matched. Not the 3 MFs
+  // a pose needs: a look-alike recess pattern matched 4 of the door's 10 MFs at one wrong offset
+  // (door-clean frame 6, 44 px before the init pose); the true pose has the majority, and while
+  // an occluder hides more than half of the MFs re-initialization could not use the frame anyway.
+  double arrival_min_matched_fraction = 0.5;
 };
 
 struct ReinitializationOptions {

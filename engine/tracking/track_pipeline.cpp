@@ -18,8 +18,9 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
                      std::to_string(init.init_left.cols) + "x" + std::to_string(init.init_left.rows) +
                      " images, dataset '" + ds.dir + "' has " + std::to_string(cam.width) + "x" +
                      std::to_string(cam.height) + " (calib/sspme.yml)");
-  auto detector = ObjectDetector::create(init, options.detection);
-  if (!detector) return makeError("track: " + detector.message());
+  auto created = ObjectDetector::create(init, options.detection);
+  if (!created) return makeError("track: " + created.message());
+  ArrivalDetector detector(std::move(*created));
 
   TrackResult result;
   result.dataset = ds.dir;
@@ -42,23 +43,34 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
     } else if (!controller && options.start_frame && entry.index < *options.start_frame) {
       // waiting for the forced start frame
     } else if (!controller) {
-      Expected<DetectionResult> det = DetectionResult{};
+      Expected<ArrivalDecision> det = ArrivalDecision{};
       if (options.start_frame) {
-        det->detected = true;
+        det->reason = DetectionReason::Localized;
         f.events.push_back({"detection_bypassed", View::Left, -1,
                             "re-initialization forced at frame " + std::to_string(entry.index)});
       } else {
-        det = detector->process(*left, *right);
+        det = detector.process(*left, *right);
+        // Every detection check is an event: the per-MF similarities and thresholds per view,
+        // and the measured panel offset when the arrival rule was consulted.
+        if (det) {
+          for (View v : {View::Left, View::Right})
+            if (det->signatures.camera(v).processed)
+              f.events.push_back({"detection_check", v, -1, describeDetection(det->signatures.camera(v))});
+          if (det->measured) f.events.push_back({"detection_offset", View::Left, -1, describeArrival(*det)});
+        }
       }
       if (!det) {
         f.state = kStateSkipped;
         f.note = det.message();
         f.events.push_back({"frame_skipped", View::Left, -1, f.note});
-      } else if (det->detected) {
+      } else if (det->detected()) {
         if (!options.start_frame)
           f.events.push_back({"detection", View::Left, -1,
-                            "confidence L " + std::to_string(det->left.confidence) + ", R " +
-                                std::to_string(det->right.confidence)});
+                              std::string(det->reason == DetectionReason::Arrived
+                                              ? "arrived: offset passed its minimum, "
+                                              : "localized: ") +
+                                  "confidence L " + std::to_string(det->signatures.left.confidence) +
+                                  ", R " + std::to_string(det->signatures.right.confidence)});
         auto re = reinitialize(init, ds.sspme, *left, *right, options.reinitialization);
         if (!re) {
           f.events.push_back({"reinit_failed", View::Left, -1, re.message()});

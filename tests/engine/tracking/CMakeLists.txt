@@ -13,3 +13,9 @@ panelmark_test(test_setup
     test_setup_sim.cpp
   LIBS pm_engine pm_db
   LABELS engine)
+# Object detection on simulator arrivals: the criterion frame (door-clean) and the arrival rule
+# for a turned, closer panel (door-rotated); renders its own 12-frame datasets.
+panelmark_test(test_detection_sim
+  SOURCES test_detection_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)

@@ -1,0 +1,149 @@
+// Object detection on the station simulator's arrivals (issue 5): "fires within one frame of the
+// first frame in which every MF is within 10 px of its initialization position in both views"
+// (door-clean), and, for a panel that arrives turned and closer (door-rotated: 15 deg, 20 cm) so
+// that no frame meets that criterion, fires within one frame of its closest approach (the frame
+// whose worst MF is nearest its init position), so that re-initialization can run. Rendered by
+// `panelmark sim` (12 frames: the init pose is passed at frame 10); skipped without the binary.
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "engine/dataset/dataset.h"
+#include "engine/dataset/truth.h"
+#include "engine/tracking/object_detector.h"
+#include "engine/tracking/setup_controller.h"
+
+namespace pm {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string panelmark() {
+  const char* bin = std::getenv("PANELMARK_BIN");
+  return (bin ? std::string(bin) : std::string("build/bin")) + "/panelmark";
+}
+
+// PANELMARK_SIM_DIR (opt-in) keeps and reuses renders; re-render after a simulator change.
+std::string render(const std::string& scenario, int frames) {
+  const char* keep = std::getenv("PANELMARK_SIM_DIR");
+  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_detect_sim_" + std::to_string(::getpid()))) /
+                       (scenario + "_f" + std::to_string(frames));
+  if (fs::exists(dir / "station.json")) return dir.string();
+  fs::create_directories(dir.parent_path());
+  const std::string cmd = panelmark() + " sim --scenario " + scenario + " --quiet --frames " +
+                          std::to_string(frames) + " --out " + dir.string() + " > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) return {};
+  return dir.string();
+}
+
+Expected<InitializationData> setupFrom(const Dataset& ds) {
+  SetupInput in;
+  in.panel_type = ds.station.panel_type;
+  in.clicks = ds.init_clicks.points;
+  auto il = ds.loadInitFrame(0, View::Left), ir = ds.loadInitFrame(0, View::Right);
+  auto bl = ds.loadBackground(0, View::Left), br = ds.loadBackground(0, View::Right);
+  if (!il || !ir || !bl || !br) return makeError("dataset frames missing");
+  in.init_left = *il;
+  in.init_right = *ir;
+  in.background_left = *bl;
+  in.background_right = *br;
+  auto r = runSetup(in, ds.sspme);
+  if (!r) return r.error();
+  return r->data;
+}
+
+// Worst MF distance from its init position over both views, per frame (truth).
+double worstDistance(const TruthFrame& f, const Truth& truth) {
+  double worst = 0.0;
+  for (size_t i = 0; i < truth.init.mf_left.size(); ++i)
+    worst = std::max({worst, (f.pose.mf_left[i] - truth.init.mf_left[i]).norm(),
+                      (f.pose.mf_right[i] - truth.init.mf_right[i]).norm()});
+  return worst;
+}
+
+struct DetectionRun {
+  int detected = -1;
+  DetectionReason reason = DetectionReason::None;
+  int criterion = -1;  // first frame with every MF within 10 px in both views
+  int closest = -1;    // frame with the smallest worst-MF distance
+  int thesis_only = -1;  // first frame the signatures alone (no arrival rule) fire
+};
+
+DetectionRun detect(const std::string& scenario) {
+  DetectionRun run;
+  const std::string dir = render(scenario, 12);
+  if (dir.empty()) return run;
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  EXPECT_TRUE(ds.ok() && truth.ok());
+  if (!ds || !truth) return run;
+  auto init = setupFrom(*ds);
+  EXPECT_TRUE(init.ok()) << init.message();
+  if (!init) return run;
+  auto created = ObjectDetector::create(*init);
+  EXPECT_TRUE(created.ok()) << created.message();
+  if (!created) return run;
+  const ObjectDetector signatures_only = *created;
+  ArrivalDetector arrival(std::move(*created));
+  double closest = 1e9;
+  for (const TruthFrame& f : truth->frames) {
+    if (f.index >= ds->frameCount()) break;
+    const double worst = worstDistance(f, *truth);
+    if (worst <= 10.0 && run.criterion < 0) run.criterion = f.index;
+    if (worst < closest) closest = worst, run.closest = f.index;
+    auto l = ds->loadFrame(f.index, View::Left), r = ds->loadFrame(f.index, View::Right);
+    EXPECT_TRUE(l.ok() && r.ok());
+    if (!l || !r) return run;
+    auto sig = signatures_only.process(*l, *r);
+    if (sig && sig->detected && run.thesis_only < 0) run.thesis_only = f.index;
+    auto d = arrival.process(*l, *r);
+    EXPECT_TRUE(d.ok()) << d.message();
+    if (d && d->detected() && run.detected < 0) {
+      run.detected = f.index;
+      run.reason = d->reason;
+    }
+    std::printf("  %s frame %2d: worst MF %.1f px from init; offset L (%.0f, %.0f) R (%.0f, %.0f)%s\n",
+                scenario.c_str(), f.index, worst, d->offset[0].offset.x(), d->offset[0].offset.y(),
+                d->offset[1].offset.x(), d->offset[1].offset.y(), d->detected() ? "  DETECTED" : "");
+  }
+  std::printf("%s: detected %d, criterion %d, closest approach %d (%.1f px), signatures alone %d\n",
+              scenario.c_str(), run.detected, run.criterion, run.closest, closest, run.thesis_only);
+  return run;
+}
+
+class DetectionSim : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (std::system((panelmark() + " sim --list > /dev/null 2>&1").c_str()) != 0)
+      GTEST_SKIP() << "panelmark sim not available at " << panelmark();
+  }
+};
+
+TEST_F(DetectionSim, DoorCleanFiresWithinOneFrameOfTheCriterionFrame) {
+  const DetectionRun r = detect("door-clean");
+  ASSERT_GE(r.criterion, 0);
+  ASSERT_GE(r.detected, 0);
+  EXPECT_LE(std::abs(r.detected - r.criterion), 1);
+  EXPECT_EQ(r.reason, DetectionReason::Localized);
+}
+
+TEST_F(DetectionSim, DoorRotatedFiresWithinOneFrameOfItsClosestApproach) {
+  const DetectionRun r = detect("door-rotated");
+  // The turned panel never has every MF within 10 px: the criterion frame does not exist, and
+  // the signatures alone (thesis rule with the 10-px per-MF thresholds) never fire.
+  EXPECT_LT(r.criterion, 0);
+  EXPECT_LT(r.thesis_only, 0);
+  ASSERT_GE(r.closest, 0);
+  ASSERT_GE(r.detected, 0);
+  EXPECT_LE(std::abs(r.detected - r.closest), 1);
+  EXPECT_EQ(r.reason, DetectionReason::Arrived);
+}
+
+}  // namespace
+}  // namespace pm
