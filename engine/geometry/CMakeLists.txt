@@ -6,4 +6,5 @@ target_sources(pm_engine PRIVATE
   triangulation.cpp
   rigid_motion.cpp
   normalization.cpp
+  pose_refinement.cpp
 )

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "engine/geometry/pose_refinement.h"
 #include "engine/geometry/rigid_motion.h"
 #include "engine/tracking/stereo_measurement.h"
 #include "engine/tracking/vnc_matcher.h"
@@ -28,13 +29,54 @@ Points3 columns(const Points3& p, const std::vector<int>& idx) {
   return out;
 }
 
+bool finite3(const Points3& p, long i) { return p.col(i).allFinite(); }
+
+// Our addition (FineSupervisionOptions::image_space_fit): the drift test and the fit in the
+// images, where LK measures. The pose comes from Arun on the measured MFs, refined on their
+// CamL/CamR re-projection error; an MF is drifted when the fitted model misses it by more than
+// image_drift_px in either view.
+std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineReference& ref,
+                                               const MfSet& set, const FineSupervisionOptions& o,
+                                               FineOutcome& out) {
+  const long n = ref.cloud.cols();
+  std::vector<int> candidates;
+  for (long i = 0; i < n; ++i)
+    if (finite3(set.mf_3d, i) && (!o.fit_measured_only || set.measured.size() != size_t(n) || set.measured[size_t(i)]))
+      candidates.push_back(int(i));
+  if (!passesCardinalityAndCollinearity(ref, candidates, o)) {  // too few measured: use them all
+    candidates.clear();
+    for (long i = 0; i < n; ++i)
+      if (finite3(set.mf_3d, i)) candidates.push_back(int(i));
+  }
+  if (candidates.size() < 3) return std::nullopt;
+  auto arun = estimateRigidArun(columns(ref.cloud, candidates), columns(set.mf_3d, candidates));
+  if (!arun) return std::nullopt;
+  PoseRefinementOptions po;
+  po.huber_px = o.image_drift_px;
+  const PoseRefinement all = refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, candidates, *arun, po);
+  out.residual = all.residual_px;
+  std::vector<int> good;
+  for (long i = 0; i < n; ++i) {
+    out.drifted[size_t(i)] = !(out.residual[size_t(i)] <= o.image_drift_px);
+    if (!out.drifted[size_t(i)]) good.push_back(int(i));
+  }
+  if (!passesCardinalityAndCollinearity(ref, good, o)) return std::nullopt;
+  std::vector<int> fit_on;
+  for (int i : good)
+    if (std::find(candidates.begin(), candidates.end(), i) != candidates.end()) fit_on.push_back(i);
+  if (!passesCardinalityAndCollinearity(ref, fit_on, o)) fit_on = good;
+  return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, fit_on, all.reference_to_current, po)
+      .reference_to_current;
+}
+
 // One evaluation of steps 1-4; returns the fit when the good set passes.
-std::optional<RigidTransform> evaluate(const FineReference& ref, const MfSet& set,
+std::optional<RigidTransform> evaluate(const StereoRig& rig, const FineReference& ref, const MfSet& set,
                                        const FineSupervisionOptions& o, FineOutcome& out) {
   ++out.passes;
   const long n = ref.cloud.cols();
   out.residual.assign(size_t(n), std::numeric_limits<double>::infinity());
   out.drifted.assign(size_t(n), true);
+  if (o.image_space_fit) return evaluateInImages(rig, ref, set, o, out);
   auto r = displacementResiduals(ref, set.mf_3d);
   if (!r) return std::nullopt;
   out.residual = *r;
@@ -163,7 +205,7 @@ FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReferen
     out.path = path;
   };
 
-  if (auto fit = evaluate(ref, set, o, out)) {
+  if (auto fit = evaluate(rig, ref, set, o, out)) {
     finish(*fit, "fit");
     return out;
   }
@@ -182,7 +224,7 @@ FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReferen
       set.mf_right[k] = relativeTo(right0, topology_right, best, int(k));
     }
     remeasure();
-    if (auto fit = evaluate(ref, set, o, out)) {
+    if (auto fit = evaluate(rig, ref, set, o, out)) {
       finish(*fit, "fit_after_replenish");
       return out;
     }

@@ -55,6 +55,17 @@ struct FineSupervisionOptions {
   // (when they pass the cardinality and collinearity test); MFs that coarse supervision corrected
   // or replenished are extrapolations of the winner's flow and carry no measurement.
   bool fit_measured_only = true;
+  // Our addition: the drift test and the rigid fit in the images instead of in S_N. Eq. 5.7's
+  // T_delta = 0.02 is ~3.5 mm of L1 displacement for the door (S_N scale ~5.7 per metre), below
+  // the ~5-10 mm depth noise of triangulation at 3.1 m with a 0.445 m baseline, so on a clean run
+  // most MFs were classed drifted and the fit rested on the 3 left over. With this on, the
+  // reference cloud's pose is fitted to the MFs' CamL/CamR positions (Arun, then Gauss-Newton on
+  // the re-projection error; engine/geometry/pose_refinement.h), and an MF is drifted when the
+  // fitted model misses it by more than image_drift_px in either view.
+  bool image_space_fit = true;
+  // ~3x the ~0.35 px RMS of a good MF's model miss: LK's ~0.2 px per-frame error plus the
+  // reference cloud's depth error seen from a slightly different viewpoint.
+  double image_drift_px = 1.0;
 };
 
 // Variance-normalized correlation with block-truncation masks, thesis 5.4.2.2 (Fig. 5.9).

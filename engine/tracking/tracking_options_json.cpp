@@ -77,6 +77,8 @@ Fields<FineSupervisionOptions> fineFields() {
       .add("min_area_factor", &FineSupervisionOptions::min_area_factor)
       .add("retries", &FineSupervisionOptions::retries)
       .add("reproject_all", &FineSupervisionOptions::reproject_all)
+      .add("image_space_fit", &FineSupervisionOptions::image_space_fit)
+      .add("image_drift_px", &FineSupervisionOptions::image_drift_px)
       .add("fit_measured_only", &FineSupervisionOptions::fit_measured_only);
   return f;
 }

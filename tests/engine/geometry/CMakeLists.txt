@@ -6,5 +6,6 @@ panelmark_test(test_geometry
     test_rigid_motion.cpp
     test_normalization.cpp
     test_rig_file.cpp
+    test_pose_refinement.cpp
   LIBS pm_engine
   LABELS engine)
