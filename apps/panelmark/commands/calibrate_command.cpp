@@ -19,9 +19,12 @@
 #include "engine/calib/intrinsics_file.h"
 #include "engine/calib/robot_calibration.h"
 #include "engine/calib/sls_link.h"
+#include "engine/calib/sls_link_session.h"
 #include "engine/calib/stereo_calibration.h"
 #include "engine/calib/wand_calibration.h"
+#include "engine/dataset/dataset.h"
 #include "engine/geometry/rig_file.h"
+#include "engine/tracking/setup_controller.h"
 
 namespace pm::cli {
 namespace {
@@ -411,33 +414,106 @@ Expected<Eigen::Matrix<double, D, Eigen::Dynamic>> pointsFrom(const json& j, con
   return m;
 }
 
+// The SLS side from pixels (--sls-mfs) or from the dataset's SLS images and clicks; the SSPME
+// side from --camR-mfs or from the set-up controller on the dataset's init view.
+struct SlsInputs {
+  Points3 sls_cloud;        // matched MFs only, SLS left frame
+  std::vector<int> mfs;     // their MF indices (click order)
+  Points3 camR;             // the same MFs, CamR
+  json sls_pair;            // per-MF matching report (images only)
+};
+
+Expected<Points3> camRMfsFrom(const Args& a, const std::optional<Dataset>& ds) {
+  if (a.has("camR-mfs")) {
+    auto cam = readJson(a.get("camR-mfs"));
+    if (!cam) return cam.error();
+    return pointsFrom<3>(*cam, "mf_3d", a.get("camR-mfs"));
+  }
+  if (!ds) return makeError("give --camR-mfs, or --dataset to take the SSPME MFs from its set-up");
+  // The panel at its initialization pose: the pose truth/transforms.json's link refers to.
+  auto il = ds->loadInitFrame(0, View::Left), ir = ds->loadInitFrame(0, View::Right);
+  auto bl = ds->loadBackground(0, View::Left), br = ds->loadBackground(0, View::Right);
+  for (auto* m : {&il, &ir, &bl, &br})
+    if (!*m) return m->error();
+  auto setup = runSetup(SetupInput{ds->station.panel_type, *il, *ir, *bl, *br, ds->init_clicks.points}, ds->sspme);
+  if (!setup) return makeError("--dataset " + a.get("dataset") + ": SSPME set-up: " + setup.message());
+  return setup->data.mf_3d;
+}
+
+Expected<SlsInputs> slsInputsFrom(const Args& a) {
+  std::optional<Dataset> ds;
+  if (a.has("dataset")) {
+    auto d = openDataset(a.get("dataset"));
+    if (!d) return d.error();
+    ds = std::move(*d);
+  }
+  auto camR = camRMfsFrom(a, ds);
+  if (!camR) return camR.error();
+  SlsInputs in;
+  if (a.has("sls-mfs")) {
+    if (!a.has("sls-rig") && !ds) return makeError("--sls-mfs needs --sls-rig (or --dataset for its calib/sls.yml)");
+    Expected<StereoRig> rig = a.has("sls-rig") ? readRigFile(a.get("sls-rig")) : Expected<StereoRig>(ds->sls);
+    if (!rig) return rig.error();
+    auto px = readJson(a.get("sls-mfs"));
+    if (!px) return px.error();
+    auto left = pointsFrom<2>(*px, "mf_left", a.get("sls-mfs"));
+    if (!left) return left.error();
+    auto right = pointsFrom<2>(*px, "mf_right", a.get("sls-mfs"));
+    if (!right) return right.error();
+    auto sls = triangulateSlsMfs(*rig, *left, *right);
+    if (!sls) return sls.error();
+    if (sls->cols() != camR->cols())
+      return makeError(a.get("sls-mfs") + ": " + std::to_string(sls->cols()) + " SLS MFs but " +
+                       std::to_string(camR->cols()) + " CamR MFs");
+    in.sls_cloud = *sls;
+    in.camR = *camR;
+    for (long i = 0; i < sls->cols(); ++i) in.mfs.push_back(int(i));
+    return in;
+  }
+  if (!ds) return makeError("give --sls-mfs (SLS pixels), or --dataset to match the MFs in its SLS images");
+  auto sl = ds->loadSlsFrame(View::Left), sr = ds->loadSlsFrame(View::Right);
+  if (!sl) return sl.error();
+  if (!sr) return sr.error();
+  auto link = runSlsLink(*sl, *sr, ds->sls_clicks.points, ds->sls, *camR);
+  if (!link) return makeError("--dataset " + a.get("dataset") + ": " + link.message());
+  in.mfs = link->mfs;
+  in.sls_cloud.resize(3, long(in.mfs.size()));
+  in.camR.resize(3, long(in.mfs.size()));
+  for (size_t k = 0; k < in.mfs.size(); ++k) {
+    in.sls_cloud.col(long(k)) = link->mf_sls_left.col(in.mfs[k]);
+    in.camR.col(long(k)) = camR->col(in.mfs[k]);
+  }
+  json per = json::array();
+  const SlsMfMatches& m = link->matches;
+  for (size_t i = 0; i < m.matched.size(); ++i)
+    per.push_back({{"mf", i}, {"matched", bool(m.matched[i])}, {"left_px", {m.left[i].x(), m.left[i].y()}},
+                   {"right_px", {m.right[i].x(), m.right[i].y()}},
+                   {"epipolar_px", std::isfinite(m.epipolar_px[i]) ? json(m.epipolar_px[i]) : json(nullptr)},
+                   {"why_not", m.why_not[i]}});
+  in.sls_pair = {{"matched", m.matchedCount()}, {"mfs", per}};
+  return in;
+}
+
 int runSls(const Args& a) {
   const std::string path = kPath + " sls";
-  auto sls_rig = readRigFile(a.get("sls-rig"));
-  if (!sls_rig) return fail(sls_rig.message());
-  auto px = readJson(a.get("sls-mfs"));
-  if (!px) return fail(px.message());
-  auto cam = readJson(a.get("camR-mfs"));
-  if (!cam) return fail(cam.message());
-  auto left = pointsFrom<2>(*px, "mf_left", a.get("sls-mfs"));
-  if (!left) return fail(left.message());
-  auto right = pointsFrom<2>(*px, "mf_right", a.get("sls-mfs"));
-  if (!right) return fail(right.message());
-  auto camR = pointsFrom<3>(*cam, "mf_3d", a.get("camR-mfs"));
-  if (!camR) return fail(camR.message());
-  auto sls = triangulateSlsMfs(*sls_rig, *left, *right);
-  if (!sls) return fail(sls.message());
   const std::string method = a.get("method");
   if (method != "arun" && method != "three-point") return usageError(path, "--method must be arun or three-point");
-  auto arun = estimateSlsLink(*sls, *camR);
+  if (!a.has("dataset") && (!a.has("sls-rig") || !a.has("sls-mfs") || !a.has("camR-mfs")))
+    return usageError(path, "give --sls-rig, --sls-mfs and --camR-mfs, or --dataset");
+  auto in = slsInputsFrom(a);
+  if (!in) return fail(in.message());
+  auto arun = estimateSlsLink(in->sls_cloud, in->camR);
   if (!arun) return fail(arun.message());
-  auto three = estimateSlsLinkThreePoint(*sls, *camR);
+  auto three = estimateSlsLinkThreePoint(in->sls_cloud, in->camR);
   if (!three) return fail(three.message());
+  // points_used as MF indices (click order).
+  for (auto* r : {&*arun, &*three})
+    for (int& u : r->points_used) u = in->mfs[size_t(u)];
   const SlsLinkResult& chosen = method == "arun" ? *arun : *three;
   json out = {{"format", "panelmark-sls-link"}, {"format_version", 1}, {"method", method},
               {"sls_left_to_camR", transformJson(chosen.sls_left_to_camR)}};
   if (auto s = writeJsonFile(out, a.get("out")); !s) return fail(s.message());
-  std::cout << "SLS link (" << method << ") from " << sls->cols() << " MFs: transferred rmse "
+  std::cout << "SLS link (" << method << ") from " << in->mfs.size() << " MFs: transferred rmse "
             << 1e3 * chosen.transfer_errors.rmse.x() << " / " << 1e3 * chosen.transfer_errors.rmse.y()
             << " / " << 1e3 * chosen.transfer_errors.rmse.z() << " mm (x/y/z) in " << chosen.elapsed_ms
             << " ms; wrote " << a.get("out") << "\n";
@@ -445,8 +521,10 @@ int runSls(const Args& a) {
     return json{{"sls_left_to_camR", transformJson(r.sls_left_to_camR)}, {"transfer_errors", axisJson(r.transfer_errors)},
                 {"points_used", r.points_used}, {"elapsed_ms", r.elapsed_ms}};
   };
-  json rep = {{"mfs", sls->cols()}, {"method", method}, {"arun", res(*arun)}, {"three_point", res(*three)}};
-  rep["metrics"] = {{"rmse_m", toJson(Vec3(chosen.transfer_errors.rmse))}, {"mfs", sls->cols()}};
+  json rep = {{"mfs", in->mfs.size()}, {"mfs_used", in->mfs}, {"method", method}, {"arun", res(*arun)},
+              {"three_point", res(*three)}};
+  if (!in->sls_pair.is_null()) rep["sls_pair"] = in->sls_pair;
+  rep["metrics"] = {{"rmse_m", toJson(Vec3(chosen.transfer_errors.rmse))}, {"mfs", in->mfs.size()}};
   return finish(a, db::kCalibSls, a.get("out"), rep);
 }
 
@@ -505,9 +583,12 @@ Command makeCalibrateCommand() {
                 .run = runRobot};
   Command sls{.name = "sls",
               .summary = "SLS left camera -> CamR from matched MFs (thesis 6.2.2).",
-              .options = common({{"sls-rig", "FILE", "the SLS rig file", false, true},
-                                 {"sls-mfs", "FILE", "JSON with mf_left, mf_right (SLS pixels)", false, true},
-                                 {"camR-mfs", "FILE", "JSON with mf_3d (re-initialized MFs in CamR)", false, true},
+              .options = common({{"sls-rig", "FILE", "the SLS rig file"},
+                                 {"sls-mfs", "FILE", "JSON with mf_left, mf_right (SLS pixels)"},
+                                 {"camR-mfs", "FILE", "JSON with mf_3d (re-initialized MFs in CamR)"},
+                                 {"dataset", "DIR", "a station dataset: SLS MFs matched in its sls/ images from "
+                                                    "its clicks; without --camR-mfs, the SSPME MFs from the "
+                                                    "set-up of its init/ view"},
                                  {"method", "NAME", "arun or three-point", false, false, "arun"}}),
               .run = runSls};
   return Command{.name = "calibrate",

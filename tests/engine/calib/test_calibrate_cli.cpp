@@ -173,6 +173,67 @@ TEST(CalibrateCli, RobotSessionAndAMissingPose) {
   fs::remove_all(d);
 }
 
+// The SLS link of issue 6 from a rendered door-all: SLS MFs matched in its sls/ images, SSPME
+// MFs from the set-up of its init/ view, Arun; then a dataset with a missing SLS image.
+TEST(CalibrateCli, SlsLinkFromADatasetAndAMissingSlsImage) {
+  const fs::path d = tempDir("sls");
+  const std::string ds = (d / "door").string();
+  const CliRun sim = panelmark("sim --scenario door-all --frames 1 --seed 2 --quiet --out " + ds);
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const std::string store = (d / "store").string();
+  auto r = panelmark("calibrate sls --dataset " + ds + " --out " + (d / "sls.json").string() + " --json " +
+                     (d / "rep.json").string() + " --store " + store);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json rep = readJson(d / "rep.json");
+  EXPECT_EQ(rep["method"], "arun");
+  EXPECT_GE(rep["sls_pair"]["matched"].get<int>(), 8);  // see test_sls_link: 49 of 50 on seeds 1-5
+  ASSERT_EQ(rep["sls_pair"]["mfs"].size(), 10u);
+  EXPECT_EQ(rep["three_point"]["points_used"].size(), 3u);
+  // The written Q applied to the true SLS MFs against the true CamR MFs at the init pose: the
+  // link's own error. X/Y within the 3 mm acceptance, Z at the measured level of
+  // test_sls_link (the SSPME's triangulation limits it; door-all seed 2: 0.13 / 0.19 / 2.58 mm).
+  const json out = readJson(d / "sls.json");
+  RigidTransform Q;
+  for (int i = 0; i < 3; ++i) {
+    Q.t(i) = out["sls_left_to_camR"]["T"][i].get<double>();
+    for (int j = 0; j < 3; ++j) Q.R(i, j) = out["sls_left_to_camR"]["R"][3 * i + j].get<double>();
+  }
+  const json sls_truth = readJson(fs::path(ds) / "truth" / "sls.json");
+  const json init_truth = readJson(fs::path(ds) / "truth" / "init.json");
+  Eigen::Vector3d sq = Eigen::Vector3d::Zero();
+  const size_t n = sls_truth["mf_3d"].size();
+  ASSERT_EQ(n, 10u);
+  for (size_t k = 0; k < n; ++k) {
+    Vec3 xs, xc;
+    for (int i = 0; i < 3; ++i) {
+      xs(i) = sls_truth["mf_3d"][k][size_t(i)].get<double>();
+      xc(i) = init_truth["mf_3d"][k][size_t(i)].get<double>();
+    }
+    sq += (Q.apply(xs) - xc).cwiseAbs2();
+  }
+  const Vec3 rmse = (sq / double(n)).cwiseSqrt();
+  EXPECT_LT(rmse.x(), 0.003);
+  EXPECT_LT(rmse.y(), 0.003);
+  EXPECT_LT(rmse.z(), 0.005);
+
+  // A dataset whose SLS right image is missing: exit 1 naming it, nothing written, the store's
+  // active SLS link unchanged.
+  const fs::path bad = d / "door_bad";
+  fs::copy(ds, bad, fs::copy_options::recursive);
+  fs::remove(bad / "sls" / "000000_R.png");
+  auto b = panelmark("calibrate sls --dataset " + bad.string() + " --out " + (d / "sls2.json").string() +
+                     " --store " + store);
+  EXPECT_EQ(b.code, 1);
+  EXPECT_NE(b.err.find("000000_R.png"), std::string::npos) << b.err;
+  EXPECT_FALSE(fs::exists(d / "sls2.json"));
+  auto s = db::Store::open(store, db::OpenMode::ReadOnly);
+  ASSERT_TRUE(s.ok()) << s.message();
+  auto active = s->activeCalibration(db::kCalibSls);
+  ASSERT_TRUE(active.ok() && active->has_value());
+  EXPECT_EQ((*active)->id, rep["store"]["calibration_id"].get<int64_t>());
+  fs::remove_all(d);
+}
+
 TEST(CalibrateCli, WandSessionReportsSkippedFrames) {
   const fs::path d = tempDir("wand");
   const std::string ds = (d / "session").string();
