@@ -11,6 +11,8 @@ target_sources(pm_engine PRIVATE
   object_detector.cpp
   reinitialization_controller.cpp
   mf_local_search.cpp
+  mf_vote_search.cpp
+  rigid_consensus.cpp
   panel_type_config.cpp
   initialization_folder.cpp
   detector_comparison.cpp

@@ -33,12 +33,17 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
                                                 search_radius_px, search_scale_min, search_scale_max,
                                                 search_scale_steps, search_foreshortening_min,
                                                 search_foreshortening_steps, search_margin_px,
+                                                vote_search, vote_patch_px,
                                                 ecc_refinement, ecc_resolution, ecc_full_resolution,
                                                 ecc_iterations, ecc_epsilon, refine_lk, local_search,
                                                 local_patch_px, local_radius_px, local_min_zncc,
                                                 local_ambiguity_zncc, local_min_contrast_grey,
                                                 local_epipolar_band, local_epipolar_band_px,
-                                                local_gate, gate,
+                                                local_gate, gate, rigid_consensus,
+                                                consensus_inlier_px, consensus_min_inliers,
+                                                consensus_search_radius_px, consensus_robust_px,
+                                                consensus_final_inlier_px,
+                                                refinement_max_shift_px,
                                                 stereo_lk, refinement, sampson_iterations)
 
 namespace {

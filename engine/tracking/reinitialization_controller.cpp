@@ -12,6 +12,8 @@
 #include "engine/tracking/lk_registration.h"
 #include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/mf_refinement.h"
+#include "engine/tracking/mf_vote_search.h"
+#include "engine/tracking/rigid_consensus.h"
 #include "engine/tracking/stereo_initialization.h"
 #include "engine/tracking/topology_buffers.h"
 
@@ -180,6 +182,9 @@ Mat3 eccRefine(const cv::Mat& init, const cv::Mat& cur, const std::vector<Vec2>&
 }
 
 struct ViewRegistration {
+  std::vector<Vec2> local_points;  // the per-MF local search's matches, before any gate
+  std::vector<bool> local_valid;
+  std::vector<double> local_score;
   std::vector<Vec2> points;     // gated, before Shi-Tomasi
   std::vector<Vec2> reference;  // topology the gate checked against
   std::vector<bool> accepted;   // the registration match was kept by the gate
@@ -205,7 +210,22 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
   if (!o.coarse_alignment) {
     m = trackLk(init, cur, init_mfs, o.registration_lk);  // the thesis' plain registration
   } else {
-    Mat3 H = o.coarse_search ? searchAlignment(init, cur, init_mfs, o) : Mat3::Identity();
+    Mat3 H = Mat3::Identity();
+    if (o.coarse_search && o.vote_search) {
+      const VoteSearchResult v = voteAlignment(init, cur, init_mfs,
+                                               {.resolution = o.search_resolution,
+                                                .radius_px = o.search_radius_px,
+                                                .scale_min = o.search_scale_min,
+                                                .scale_max = o.search_scale_max,
+                                                .scale_steps = o.search_scale_steps,
+                                                .foreshortening_min = o.search_foreshortening_min,
+                                                .foreshortening_steps = o.search_foreshortening_steps,
+                                                .patch_px = o.vote_patch_px,
+                                                .min_contrast = o.local_min_contrast_grey});
+      if (v.found) H = v.H;
+    } else if (o.coarse_search) {
+      H = searchAlignment(init, cur, init_mfs, o);
+    }
     if (o.ecc_refinement) {
       // Coarse to fine: at the reduced resolution, then at full resolution.
       H = eccRefine(init, cur, init_mfs, H, o, o.ecc_resolution);
@@ -267,6 +287,9 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
                                          .ambiguity = o.local_ambiguity_zncc,
                                          .min_contrast = o.local_min_contrast_grey},
                                         allowed);
+    out.local_points = lm.points;
+    out.local_valid = lm.valid;
+    out.local_score = lm.score;
     for (size_t i = 0; i < n; ++i) {
       m.points[i] = lm.points[i];
       m.valid[i] = lm.valid[i];
@@ -299,6 +322,77 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
   return out;
 }
 
+// Rigid consensus of both views' local matches (ReinitializationOptions::rigid_consensus), then
+// a second, narrow local search of every MF around the motion's prediction with the motion's
+// plane-induced warp. Fills the positions (match, or the motion's projection when no match
+// agrees) and returns false when no motion has enough support.
+struct ConsensusPositions {
+  std::vector<Vec2> left, right;
+  std::vector<bool> matched_left, matched_right;
+  RigidTransform motion;
+};
+
+bool consensusRegistration(const InitializationData& init, const StereoRig& rig, const cv::Mat& gl,
+                           const cv::Mat& gr, const ViewRegistration& rl, const ViewRegistration& rr,
+                           const ReinitializationOptions& o, ConsensusPositions& out,
+                           std::vector<SupervisionEvent>& events) {
+  const int n = init.mfCount();
+  if (static_cast<int>(rl.local_points.size()) != n || static_cast<int>(rr.local_points.size()) != n) return false;
+  const RigidConsensusParams cp{.inlier_px = o.consensus_inlier_px, .min_inliers = o.consensus_min_inliers};
+  StereoMfMatches m{rl.local_points, rr.local_points, rl.local_valid, rr.local_valid};
+  RigidConsensus rc = fitRigidConsensus(rig, init.mf_3d, m, cp);
+  if (!rc.found) return false;
+  const LocalSearchParams lp{.patch_px = o.local_patch_px, .radius_px = o.consensus_search_radius_px,
+                             .min_score = o.local_min_zncc, .ambiguity = o.local_ambiguity_zncc,
+                             .min_contrast = o.local_min_contrast_grey};
+  StereoMfMatches m2 = m;
+  for (int v = 0; v < 2; ++v) {
+    const bool lv = v == 0;
+    const cv::Mat& init_img = lv ? init.init_left : init.init_right;
+    const cv::Mat& cur = lv ? gl : gr;
+    const std::vector<Vec2>& init_px = lv ? init.mf_left : init.mf_right;
+    for (int i = 0; i < n; ++i) {
+      const Mat3 Hi = localMotionHomography(rig, lv, init.mf_3d, rc.motion, i, init_px[i]);
+      const LocalMatches lm = localSearch(init_img, cur, {init_px[i]}, Hi, lp);
+      if (lv) { m2.left[i] = lm.points[0]; m2.valid_left[i] = lm.valid[0]; }
+      else { m2.right[i] = lm.points[0]; m2.valid_right[i] = lm.valid[0]; }
+    }
+  }
+  if (RigidConsensus rc2 = fitRigidConsensus(rig, init.mf_3d, m2, cp); rc2.found) {
+    rc = rc2;
+    m = m2;
+  }
+  {
+    std::ostringstream s;
+    s << rc.inliers << " of " << 2 * n << " matches agree with one rigid motion, "
+      << rc.rms_px << " px RMS; rotation " << rotationAngle(rc.motion.R) * 180.0 / 3.14159265358979 << " deg";
+    events.push_back({"rigid_consensus", View::Left, -1, s.str()});
+  }
+  out.motion = rc.motion;
+  out.left = rc.predicted_left;
+  out.right = rc.predicted_right;
+  out.matched_left = rc.inlier_left;
+  out.matched_right = rc.inlier_right;
+  for (int v = 0; v < 2; ++v) {
+    const View view = v == 0 ? View::Left : View::Right;
+    for (int i = 0; i < n; ++i) {
+      const bool valid = v == 0 ? m.valid_left[i] : m.valid_right[i];
+      const bool in = v == 0 ? rc.inlier_left[i] : rc.inlier_right[i];
+      const Vec2& p = v == 0 ? m.left[i] : m.right[i];
+      const Vec2& q = v == 0 ? rc.predicted_left[i] : rc.predicted_right[i];
+      if (in) {
+        (v == 0 ? out.left : out.right)[i] = p;
+        continue;
+      }
+      std::ostringstream s;
+      if (valid) s << "match " << (p - q).norm() << " px from the rigid motion's projection; ";
+      s << "position from the rigid motion";
+      events.push_back({valid ? "consensus_rejected" : "predicted", view, i, s.str()});
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 Expected<ReinitializationResult> reinitialize(const InitializationData& init, const StereoRig& rig,
@@ -314,9 +408,96 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
   if (!gr) return gr.error();
 
   ReinitializationResult res;
+  res.predicted_left.assign(n, false);
+  res.predicted_right.assign(n, false);
+  std::vector<Vec2> pl, pr;  // positions handed to Sampson and triangulation
   // CamL first (5.4.3.2).
-  auto rl = registerView(init.init_left, *gl, init.mf_left, o, View::Left, &res.events);
+  std::vector<SupervisionEvent> reg_events;
+  auto rl = registerView(init.init_left, *gl, init.mf_left, o, View::Left, &reg_events);
   if (!rl) return rl.error();
+  res.homography_left = rl->H;
+  res.registered_left = rl->points;
+  const bool consensus = o.coarse_alignment && o.local_search && o.rigid_consensus &&
+                         static_cast<int>(init.mf_3d.cols()) == n;
+  bool consensus_done = false;
+  if (consensus) {
+    // Both views registered on their own, then one rigid motion must explain both (this is how
+    // CamL's result guides CamR here: through the shared motion, see rigid_consensus.h).
+    std::vector<SupervisionEvent> reg_r;
+    auto rr = registerView(init.init_right, *gr, init.mf_right, o, View::Right, &reg_r);
+    if (!rr) return rr.error();
+    ConsensusPositions cp;
+    if (consensusRegistration(init, rig, *gl, *gr, *rl, *rr, o, cp, res.events)) {
+      consensus_done = true;
+      res.homography_right = rr->H;
+      res.registered_left = cp.left;
+      res.registered_right = cp.right;
+      // Shi-Tomasi (4.2.2) on the matched MFs only, and only to a corner near the registered
+      // position; an MF placed by the motion keeps its projection (nothing of it was seen).
+      const RefinedMfs fl = refineMfs(*gl, cp.left, o.refinement);
+      const RefinedMfs fr = refineMfs(*gr, cp.right, o.refinement);
+      pl = cp.left;
+      pr = cp.right;
+      for (int v = 0; v < 2; ++v) {
+        const View view = v == 0 ? View::Left : View::Right;
+        const RefinedMfs& f = v == 0 ? fl : fr;
+        std::vector<Vec2>& p = v == 0 ? pl : pr;
+        for (int i = 0; i < n; ++i) {
+          const bool matched = v == 0 ? cp.matched_left[i] : cp.matched_right[i];
+          if (!matched) {
+            (v == 0 ? res.predicted_left : res.predicted_right)[i] = true;
+            continue;
+          }
+          const double shift = (f.points[i] - p[i]).norm();
+          if (f.refined[i] && shift <= o.refinement_max_shift_px) {
+            p[i] = f.points[i];
+          } else {
+            std::ostringstream s;
+            if (f.refined[i]) s << "nearest Shi-Tomasi corner " << shift << " px away: registered position kept";
+            else s << "no Shi-Tomasi corner in the 9x9 window";
+            res.events.push_back({"not_refined", view, i, s.str()});
+          }
+        }
+      }
+      // The motion again, from the refined positions (robust weights), and with a tighter check:
+      // a match the refined motion does not reproduce is an occluder-biased one.
+      StereoMfMatches fm{pl, pr, cp.matched_left, cp.matched_right};
+      RigidTransform M = cp.motion;
+      for (int round = 0; round < 2; ++round) {
+        M = refineRigidMotion(rig, init.mf_3d, fm, M, 10, o.consensus_robust_px);
+        std::vector<Vec2> ql, qr;
+        projectMotion(rig, init.mf_3d, M, ql, qr);
+        double worst = 0.0;
+        for (int v = 0; v < 2; ++v)
+          for (int i = 0; i < n; ++i) {
+            const bool used = v == 0 ? fm.valid_left[i] : fm.valid_right[i];
+            const Vec2& q = v == 0 ? ql[i] : qr[i];
+            Vec2& p = v == 0 ? pl[i] : pr[i];
+            if (!used) { p = q; continue; }
+            const double e = (p - q).norm();
+            worst = std::max(worst, e);
+            if (round == 0 && e > o.consensus_final_inlier_px) {
+              std::ostringstream s;
+              s << "refined match " << e << " px from the refined motion's projection; position from the motion";
+              res.events.push_back({"consensus_rejected", v == 0 ? View::Left : View::Right, i, s.str()});
+              (v == 0 ? fm.valid_left : fm.valid_right)[i] = false;
+              (v == 0 ? res.predicted_left : res.predicted_right)[i] = true;
+              p = q;
+            }
+          }
+        if (round == 1) {
+          std::ostringstream s;
+          s << "refined motion: largest matched-MF residual " << worst << " px; rotation "
+            << rotationAngle(M.R) * 180.0 / 3.14159265358979 << " deg";
+          res.events.push_back({"rigid_motion", View::Left, -1, s.str()});
+        }
+      }
+    } else {
+      res.events.push_back({"no_rigid_consensus", View::Left, -1, "per-view coarse gate instead"});
+    }
+  }
+  if (!consensus_done) {
+  res.events.insert(res.events.end(), reg_events.begin(), reg_events.end());
   const RefinedMfs fl = refineMfs(*gl, rl->points, o.refinement);
   // CamR: registered to its own init frame; the coarse alignment predicts CamR's topology. The
   // refined CamL result then guides every CamR MF the gate did not keep: stereo LK from the
@@ -357,10 +538,13 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
     if (!fl.refined[i]) res.events.push_back({"not_refined", View::Left, i, "no Shi-Tomasi corner in the 9x9 window"});
     if (!fr.refined[i]) res.events.push_back({"not_refined", View::Right, i, "no Shi-Tomasi corner in the 9x9 window"});
   }
-  res.homography_left = rl->H;
+  res.registered_right = rr->points;
   res.homography_right = rr->H;
+  pl = fl.points;
+  pr = fr.points;
+  }
   // Fine level (5.4.3.2): Sampson, triangulation, buffers re-populated with the corrected MFs.
-  auto c = correctAndTriangulate(rig, fl.points, fr.points, o.sampson_iterations);
+  auto c = correctAndTriangulate(rig, pl, pr, o.sampson_iterations);
   if (!c) return makeError("re-initialization: " + c.message());
   res.mf_left = c->left;
   res.mf_right = c->right;

@@ -21,6 +21,10 @@ struct ReinitializationResult {
   TopologyBuffers topology_left, topology_right;  // of the corrected MFs (5.4.3.2)
   Mat3 homography_left = Mat3::Identity();   // coarse alignment init -> current, per view
   Mat3 homography_right = Mat3::Identity();
+  // Diagnostics: the registration's positions before the Shi-Tomasi refinement (image pixels).
+  std::vector<Vec2> registered_left, registered_right;
+  // MFs no match was accepted for, placed by the rigid consensus's motion (hidden, e.g.).
+  std::vector<bool> predicted_left, predicted_right;
   std::vector<SupervisionEvent> events;
 };
 

@@ -139,6 +139,12 @@ struct ReinitializationOptions {
   double search_foreshortening_min = 0.84;  // cos(30 deg) = 0.87, plus margin
   int search_foreshortening_steps = 3;
   int search_margin_px = 16;         // template = MFs' box grown by this (full res)
+  // Occlusion-robust variant of that search (our addition, issue 5; mf_vote_search.h): each MF's
+  // own patch votes with its clamped ZNCC map and the summed votes pick the alignment, so a robot
+  // arm over part of the panel cannot pull it (door-robot: the whole-region correlation put every
+  // MF 40-70 px off). Same scale/foreshortening grid, radius and resolution as above.
+  bool vote_search = true;
+  int vote_patch_px = 41;            // MF + its recess walls at 0.25 scale: a 10x10 template
   // Then the search's affine is refined to a homography (the keystone of a turned panel) by
   // enhanced correlation (ECC, Evangelidis & Psarakis 2008) of the MF region at reduced resolution.
   bool ecc_refinement = true;
@@ -175,6 +181,27 @@ struct ReinitializationOptions {
   // homography's topology, itself up to local_radius_px off on the curved skin.
   CoarseGateOptions local_gate{.accept_radius_px = 12.0};
   CoarseGateOptions gate;            // same thresholds as 5.4.3.1 (5.4.3.2)
+  // Rigid consensus of the local matches of BOTH views (our addition, issue 5; rigid_consensus.h)
+  // in place of the per-view gate: the matches must be projections of one rigid motion of the
+  // set-up's 3D MFs. It rejects matches that disagree (a neighbouring corner, an occluder), and
+  // its motion predicts every MF for a second, narrow local search with the plane-induced warp;
+  // an MF still unmatched there takes the motion's projection (event "predicted").
+  bool rigid_consensus = true;
+  // Inlier distance between a match and the motion's projection: the ZNCC match errs by up to
+  // ~2 px before refinement, and a set-up depth error of ~20 mm (door-clean set-up: Z RMSE
+  // ~9-14 mm) seen at theta_Y = 30 deg moves the projection by ~3.7 px.
+  double consensus_inlier_px = 6.0;
+  int consensus_min_inliers = 8;     // (MF, view) matches: the minimal triple's 6 and 2 more
+  int consensus_search_radius_px = 6;  // the second local search: the inlier distance
+  // After refinement the motion is re-fitted to the refined positions with Cauchy weights of this
+  // scale (~2 px: the registration's error before refinement), and a matched MF farther than
+  // consensus_final_inlier_px from the re-fitted motion's projection is replaced by it.
+  double consensus_robust_px = 2.0;
+  double consensus_final_inlier_px = 4.0;
+  // A Shi-Tomasi corner may replace a registered position only within this distance of it (our
+  // addition): the registration errs by <= ~2.5 px, and a corner farther away is a neighbouring
+  // one (simulator theta_Y -30 deg: a recess-wall corner 6-7 px from the MF won the 9x9 window).
+  double refinement_max_shift_px = 3.5;
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.
   LkOptions stereo_lk;

@@ -42,7 +42,10 @@ std::string render(const std::string& name, const std::string& sets, int frames)
                        (name + "_f" + std::to_string(frames));
   if (fs::exists(dir / "station.json")) return dir.string();
   fs::create_directories(dir.parent_path());
-  const std::string cmd = panelmark() + " sim --scenario door-clean --quiet --frames " +
+  // PANELMARK_SIM_SEED=N renders with another noise seed (to check that nothing is tuned to one).
+  const char* seed = std::getenv("PANELMARK_SIM_SEED");
+  const std::string cmd = panelmark() + " sim --scenario door-clean --quiet" +
+                          (seed ? std::string(" --seed ") + seed : std::string()) + " --frames " +
                           std::to_string(frames) + " " + sets + " --out " + dir.string() + " > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) return {};
   return dir.string();
@@ -217,6 +220,19 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
   std::printf("sim re-init %-14s: vs truth CamL %.3f (max %.3f) CamR %.3f (max %.3f) px RMS; "
               "vs moved set-up MFs CamL %.3f CamR %.3f\n",
               name, el.rms, el.max, er.rms, er.max, cl.rms, cr.rms);
+  if (std::getenv("PANELMARK_REINIT_VERBOSE")) {
+    for (int i = 0; i < init->mfCount(); ++i) {
+      const Vec2 hl = (re->homography_left * init->mf_left[i].homogeneous()).hnormalized();
+      const Vec2 hr = (re->homography_right * init->mf_right[i].homogeneous()).hnormalized();
+      std::printf("   MF %d  L: H %5.2f reg %5.2f fin %5.2f   R: H %5.2f reg %5.2f fin %5.2f\n", i,
+                  (hl - tf.pose.mf_left[i]).norm(), (re->registered_left[i] - tf.pose.mf_left[i]).norm(),
+                  (re->mf_left[i] - tf.pose.mf_left[i]).norm(), (hr - tf.pose.mf_right[i]).norm(),
+                  (re->registered_right[i] - tf.pose.mf_right[i]).norm(),
+                  (re->mf_right[i] - tf.pose.mf_right[i]).norm());
+    }
+    for (const auto& e : re->events)
+      std::printf("   event %s %s MF %d %s\n", e.kind.c_str(), viewName(e.view), e.mf, e.detail.c_str());
+  }
   *worst = std::max({*worst, el.rms, er.rms});
   EXPECT_LE(el.rms, kReinitVsTruthPx) << name << " CamL vs truth";
   EXPECT_LE(er.rms, kReinitVsTruthPx) << name << " CamR vs truth";
@@ -229,7 +245,12 @@ TEST_F(SimAcceptance, ReinitializationOverTheArrivalRange) {
   if (!std::getenv("PANELMARK_SIM_REINIT") && !std::getenv("PANELMARK_FULL_GRID"))
     GTEST_SKIP() << "known gap: set PANELMARK_SIM_REINIT=1 to run (docs/estimator.md)";
   double worst = 0.0;
-  if (std::getenv("PANELMARK_FULL_GRID")) {
+  // PANELMARK_REINIT_ONLY="yaw,dz" (diagnostics): that one arrival only.
+  if (const char* only = std::getenv("PANELMARK_REINIT_ONLY")) {
+    double yaw = 0, dz = 0;
+    ASSERT_EQ(std::sscanf(only, "%lf,%lf", &yaw, &dz), 2) << "PANELMARK_REINIT_ONLY=" << only;
+    reinitAt(yaw, dz, &worst);
+  } else if (std::getenv("PANELMARK_FULL_GRID")) {
     for (double yaw : {-30.0, -15.0, 0.0, 15.0, 30.0})
       for (double dz : {-45.0, 0.0, 45.0}) reinitAt(yaw, dz, &worst);
   } else {

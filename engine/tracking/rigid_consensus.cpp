@@ -1,0 +1,212 @@
+#include "engine/tracking/rigid_consensus.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/geometry/rigid_motion.h"
+#include "engine/geometry/triangulation.h"
+
+namespace pm {
+namespace {
+
+Vec2 projectLeft(const StereoRig& rig, const Vec3& x) { return rig.left.project(rig.right_to_left.apply(x)); }
+
+struct Score {
+  int inliers = 0;
+  double cost = std::numeric_limits<double>::max();  // sum of squared residuals, truncated
+};
+
+Score score(const StereoRig& rig, const Points3& X, const StereoMfMatches& m, const RigidTransform& M,
+            double tol, std::vector<bool>* in_l = nullptr, std::vector<bool>* in_r = nullptr) {
+  Score s{0, 0.0};
+  const double t2 = tol * tol;
+  for (int i = 0; i < X.cols(); ++i) {
+    const Vec3 x = M.apply(X.col(i));
+    for (int v = 0; v < 2; ++v) {
+      const bool valid = v == 0 ? m.valid_left[i] : m.valid_right[i];
+      bool in = false;
+      if (valid) {
+        const Vec2 p = v == 0 ? projectLeft(rig, x) : rig.right.project(x);
+        const double e2 = (p - (v == 0 ? m.left[i] : m.right[i])).squaredNorm();
+        in = std::isfinite(e2) && e2 <= t2;
+        s.cost += in ? e2 : t2;
+        s.inliers += in;
+      } else {
+        s.cost += t2;
+      }
+      if (v == 0 && in_l) (*in_l)[i] = in;
+      if (v == 1 && in_r) (*in_r)[i] = in;
+    }
+  }
+  return s;
+}
+
+RigidTransform compose(const RigidTransform& M, const Eigen::Matrix<double, 6, 1>& d) {
+  const Vec3 w = d.head<3>();
+  const double a = w.norm();
+  const Mat3 dR = a > 0 ? Eigen::AngleAxisd(a, w / a).toRotationMatrix() : Mat3::Identity();
+  return {dR * M.R, dR * M.t + d.tail<3>()};
+}
+
+// Gauss-Newton on the reprojection error of the used matches (numeric Jacobian, 6 DoF); with
+// robust_px > 0 each (MF, view) residual is weighted by Cauchy's 1 / (1 + (e / robust_px)^2),
+// recomputed every step (iteratively re-weighted least squares).
+RigidTransform refine(const StereoRig& rig, const Points3& X, const StereoMfMatches& m,
+                      const std::vector<bool>& in_l, const std::vector<bool>& in_r, RigidTransform M,
+                      int iterations, double robust_px = 0.0) {
+  const int n = static_cast<int>(X.cols());
+  std::vector<double> w(2 * n, 1.0);
+  auto residuals = [&](const RigidTransform& T, bool reweight) {
+    std::vector<double> r;
+    for (int i = 0; i < n; ++i) {
+      const Vec3 x = T.apply(X.col(i));
+      for (int v = 0; v < 2; ++v) {
+        if (!(v == 0 ? in_l[i] : in_r[i])) continue;
+        const Vec2 e = (v == 0 ? projectLeft(rig, x) : rig.right.project(x)) - (v == 0 ? m.left[i] : m.right[i]);
+        if (reweight && robust_px > 0) w[2 * i + v] = 1.0 / (1.0 + e.squaredNorm() / (robust_px * robust_px));
+        const double sw = std::sqrt(w[2 * i + v]);
+        r.push_back(sw * e.x());
+        r.push_back(sw * e.y());
+      }
+    }
+    return Eigen::Map<Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size())).eval();
+  };
+  for (int it = 0; it < iterations; ++it) {
+    const Eigen::VectorXd r0 = residuals(M, true);
+    if (r0.size() < 6 || !r0.allFinite()) break;
+    Eigen::MatrixXd J(r0.size(), 6);
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      d(k) = 1e-6;  // rad or m: both far below the motion's scale
+      J.col(k) = (residuals(compose(M, d), false) - r0) / 1e-6;
+    }
+    const Eigen::Matrix<double, 6, 1> step = (J.transpose() * J).ldlt().solve(-J.transpose() * r0);
+    if (!step.allFinite()) break;
+    const RigidTransform next = compose(M, step);
+    if (residuals(next, false).squaredNorm() > r0.squaredNorm()) break;
+    M = next;
+    if (step.norm() < 1e-9) break;
+  }
+  return M;
+}
+
+}  // namespace
+
+RigidConsensus fitRigidConsensus(const StereoRig& rig, const Points3& X, const StereoMfMatches& m,
+                                 const RigidConsensusParams& p) {
+  const int n = static_cast<int>(X.cols());
+  RigidConsensus out;
+  out.inlier_left.assign(n, false);
+  out.inlier_right.assign(n, false);
+  std::vector<int> stereo;
+  std::vector<Vec3> current(n, Vec3::Zero());
+  for (int i = 0; i < n; ++i) {
+    if (!m.valid_left[i] || !m.valid_right[i]) continue;
+    auto x = triangulateLinear(rig, rig.left.undistort(m.left[i]), rig.right.undistort(m.right[i]));
+    if (!x || !x->allFinite()) continue;
+    current[i] = *x;
+    stereo.push_back(i);
+  }
+  const int k = static_cast<int>(stereo.size());
+  Score best;
+  best.inliers = -1;
+  RigidTransform best_m;
+  // Every triple of stereo-matched MFs (10 MFs: 120 triples; 40 MFs: 9880, still < 1 ms each).
+  for (int a = 0; a < k; ++a)
+    for (int b = a + 1; b < k; ++b)
+      for (int c = b + 1; c < k; ++c) {
+        Points3 from(3, 3), to(3, 3);
+        const int idx[3] = {stereo[a], stereo[b], stereo[c]};
+        for (int j = 0; j < 3; ++j) { from.col(j) = X.col(idx[j]); to.col(j) = current[idx[j]]; }
+        // The triple's own shape must match the init's (rigid: pairwise distances kept);
+        // triangulated depth is noisy, so this only removes gross mismatches.
+        auto M = estimateRigidArun(from, to);
+        if (!M) continue;
+        const Score s = score(rig, X, m, *M, p.inlier_px);
+        if (s.inliers > best.inliers || (s.inliers == best.inliers && s.cost < best.cost)) {
+          best = s;
+          best_m = *M;
+        }
+      }
+  if (best.inliers < p.min_inliers) return out;
+  RigidTransform M = best_m;
+  for (int r = 0; r < std::max(1, p.rounds); ++r) {
+    score(rig, X, m, M, p.inlier_px, &out.inlier_left, &out.inlier_right);
+    M = refine(rig, X, m, out.inlier_left, out.inlier_right, M, p.refine_iterations);
+  }
+  const Score s = score(rig, X, m, M, p.inlier_px, &out.inlier_left, &out.inlier_right);
+  if (s.inliers < p.min_inliers) return out;
+  out.found = true;
+  out.motion = M;
+  out.inliers = s.inliers;
+  double ss = 0;
+  for (int i = 0; i < n; ++i) {
+    const Vec3 x = M.apply(X.col(i));
+    out.predicted_left.push_back(projectLeft(rig, x));
+    out.predicted_right.push_back(rig.right.project(x));
+    if (out.inlier_left[i]) ss += (out.predicted_left[i] - m.left[i]).squaredNorm();
+    if (out.inlier_right[i]) ss += (out.predicted_right[i] - m.right[i]).squaredNorm();
+  }
+  out.rms_px = std::sqrt(ss / std::max(1, s.inliers));
+  return out;
+}
+
+RigidTransform refineRigidMotion(const StereoRig& rig, const Points3& X, const StereoMfMatches& m,
+                                 const RigidTransform& motion, int iterations, double robust_px) {
+  return refine(rig, X, m, m.valid_left, m.valid_right, motion, iterations, robust_px);
+}
+
+void projectMotion(const StereoRig& rig, const Points3& X, const RigidTransform& motion,
+                   std::vector<Vec2>& left, std::vector<Vec2>& right) {
+  left.clear();
+  right.clear();
+  for (int i = 0; i < X.cols(); ++i) {
+    const Vec3 x = motion.apply(X.col(i));
+    left.push_back(projectLeft(rig, x));
+    right.push_back(rig.right.project(x));
+  }
+}
+
+Mat3 localMotionHomography(const StereoRig& rig, bool left_view, const Points3& X,
+                           const RigidTransform& motion, int i, const Vec2& init_px) {
+  const PinholeCamera& cam = left_view ? rig.left : rig.right;
+  const RigidTransform E = left_view ? rig.right_to_left : RigidTransform{};
+  // The motion in the view's frame and the init MFs' plane there (n^T X = d).
+  const RigidTransform Mv = E * motion * E.inverse();
+  const Points3 Xv = E.applyAll(X);
+  const Vec3 c = Xv.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd((Xv.colwise() - c).transpose(), Eigen::ComputeThinV);
+  Vec3 nrm = svd.matrixV().col(2);
+  const double d = nrm.dot(c);
+  const Mat3 Hn = Mv.R + Mv.t * nrm.transpose() / d;  // normalized camera coordinates
+  // Exact image-pixel map near the MF (undistort, plane homography, distort), sampled at 4
+  // points 10 px around it and turned into one homography.
+  auto map = [&](const Vec2& px) {
+    const Vec3 ray = cam.ray(px);
+    return cam.project(Hn * ray);
+  };
+  std::vector<cv::Point2f> a, b;
+  for (const Vec2& o : {Vec2(-10, -10), Vec2(10, -10), Vec2(10, 10), Vec2(-10, 10)}) {
+    const Vec2 q = init_px + o, r = map(q);
+    a.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+    b.emplace_back(static_cast<float>(r.x()), static_cast<float>(r.y()));
+  }
+  const cv::Mat h = cv::getPerspectiveTransform(a, b);
+  Mat3 H;
+  for (int r = 0; r < 3; ++r)
+    for (int cc = 0; cc < 3; ++cc) H(r, cc) = h.at<double>(r, cc);
+  // Through the MF's own projection (the MF need not lie on the fitted plane).
+  const Vec3 xi = motion.apply(X.col(i));
+  const Vec2 target = left_view ? rig.left.project(rig.right_to_left.apply(xi)) : rig.right.project(xi);
+  const Vec2 now = (H * init_px.homogeneous()).hnormalized();
+  Mat3 T = Mat3::Identity();
+  T(0, 2) = target.x() - now.x();
+  T(1, 2) = target.y() - now.y();
+  return T * H;
+}
+
+}  // namespace pm
