@@ -6,7 +6,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "engine/calib/sls_link.h"
+#include "engine/calib/sls_mf_matching.h"
 #include "engine/calib/view_rejection.h"
 #include "engine/geometry/rigid_motion.h"
 #include "engine/station/default_rigs.h"
@@ -57,6 +60,33 @@ void BM_SlsTriangulate10(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(pm::calib::triangulateSlsMfs(rig, l, r));
 }
 BENCHMARK(BM_SlsTriangulate10);
+
+// The SLS pair's MF matching (refinement, LK both ways, refinement, checks) for 10 MFs on a
+// synthetic 1392x1040 pair: dark squares on grey whose top-left corners are points 1.4 m in
+// front of the SLS left camera, drawn at their projections in each view, blurred.
+void BM_SlsMatch10(benchmark::State& st) {
+  const auto rig = pm::defaultSlsRig();
+  const auto to_rig = rig.right_to_left.inverse();
+  cv::Mat left(rig.left.height, rig.left.width, CV_8U, cv::Scalar(150)), right = left.clone();
+  std::vector<pm::Vec2> clicks;
+  for (int i = 0; i < 10; ++i) {
+    const pm::Vec3 X(-0.35 + 0.075 * i, -0.1 + 0.03 * (i % 3), 1.4);
+    const pm::Vec2 l = rig.left.project(X), r = rig.right.project(to_rig.apply(X));
+    cv::rectangle(left, cv::Rect(int(l.x()), int(l.y()), 40, 40), cv::Scalar(60), cv::FILLED);
+    cv::rectangle(right, cv::Rect(int(r.x()), int(r.y()), 40, 40), cv::Scalar(60), cv::FILLED);
+    clicks.emplace_back(int(l.x()) + 1.5, int(l.y()) - 1.0);  // near the square's top-left corner
+  }
+  cv::GaussianBlur(left, left, cv::Size(5, 5), 0.8);
+  cv::GaussianBlur(right, right, cv::Size(5, 5), 0.8);
+  int matched = 0;
+  for (auto _ : st) {
+    auto m = pm::calib::matchSlsMfs(left, right, clicks, rig);
+    matched = m.ok() ? m->matchedCount() : -1;
+    benchmark::DoNotOptimize(matched);
+  }
+  st.counters["matched"] = matched;  // 10 when the synthetic pair is matched as intended
+}
+BENCHMARK(BM_SlsMatch10)->Unit(benchmark::kMillisecond);
 
 // The robot calibration's amalgamated fit: 15 poses x 54 corners.
 void BM_RobotArun810(benchmark::State& st) {

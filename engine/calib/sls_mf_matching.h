@@ -1,13 +1,15 @@
 #pragma once
 // The SLS side of the on-line SLS <-> CamR link (thesis 6.2.2): the MFs clicked on the SLS left
 // image are refined to corners (4.2.1) and matched in the SLS right image by pyramidal LK
-// (4.2.1's parameters), then refined there too. Unlike the SSPME's set-up, the coarse topology
-// gate of 5.4.3.1 is NOT applied: the SLS sees the panel from ~1.4 m through a 12-degree verged
-// pair, so its disparities spread over ~25 px across the door and the gate's +-4 px topology
-// tolerance "corrects" correct matches onto neighbouring corners (door-all seed 1: 6 of 10 MFs
-// moved, one by 19.6 px -> 79 mm of depth error). The calibrated SLS geometry checks each match
-// instead: the refined right corner must lie on the left MF's epipolar line, and LK back from it
-// must return to the left MF.
+// (4.2.1's parameters), then refined there too; Sampson and triangulation follow
+// (triangulateSlsMfs). DEPARTURE from 6.2.2: the thesis validates the SLS's LK disparities with
+// the topology buffers of 5.4.3 (the coarse gate), reasoning that the SLS cameras are
+// "approximately parallel". Our SLS (defaultSlsRig, the simulator's) is verged by 12 degrees and
+// sees the door from ~1.4 m, so its disparities spread over ~25 px across the panel, and the
+// gate's +-4 px topology tolerance "corrects" correct matches onto neighbouring corners
+// (door-all seed 1: 6 of 10 MFs moved, one by 19.6 px -> 79 mm of depth error). The calibrated
+// SLS geometry checks each match instead: the refined right corner must lie on the left MF's
+// epipolar line, and LK back from it must return to the left MF.
 
 #include <string>
 #include <vector>
