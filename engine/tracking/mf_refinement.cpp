@@ -27,7 +27,8 @@ cv::Rect mfRoi(const std::vector<Vec2>& points, int reserve, cv::Size image) {
 
 RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
                      const MfRefinementOptions& o) {
-  RefinedMfs out{approx, std::vector<bool>(approx.size(), false)};
+  RefinedMfs out{approx, std::vector<bool>(approx.size(), false),
+                 std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled)};
   const cv::Rect roi = mfRoi(approx, o.roi_reserve_px, grey.size());
   // cornerSubPix needs its window (plus one pixel) inside the image it works on.
   if (roi.width < 2 * o.subpix_half_window + 3 || roi.height < 2 * o.subpix_half_window + 3)
@@ -53,6 +54,11 @@ RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
         out.points[i] = Vec2(c.x + roi.x, c.y + roi.y);
         out.refined[i] = true;
       }
+    }
+    if (out.refined[i] && o.edge_intersection.enabled) {
+      const CornerEdgeResult e = refineCornerByEdges(grey, out.points[i], o.edge_intersection);
+      out.points[i] = e.point;
+      out.edge_status[i] = e.status;
     }
   }
   return out;

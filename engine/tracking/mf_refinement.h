@@ -3,12 +3,15 @@
 // detector runs once on a ROI around all MFs (bounding box grown by the reserve r, clipped to
 // the image), corners are refined to sub-pixel accuracy, and each MF takes the corner nearest
 // to it inside its 9x9 window. An MF without a corner in its window keeps its position.
+// Optionally (options.edge_intersection, our addition) the chosen corner is then moved to the
+// intersection of the straight edges meeting there (corner_edge_refinement.h).
 
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "engine/geometry/types.h"
+#include "engine/tracking/corner_edge_refinement.h"
 #include "engine/tracking/setup_options.h"
 
 namespace pm {
@@ -19,6 +22,9 @@ cv::Rect mfRoi(const std::vector<Vec2>& points, int reserve, cv::Size image);
 struct RefinedMfs {
   std::vector<Vec2> points;   // refined (or unchanged) positions, image pixels
   std::vector<bool> refined;  // a corner was found in the MF's window
+  // Per MF: whether the edge intersection replaced the cornerSubPix point, or why not
+  // (Disabled also for an MF without a corner).
+  std::vector<CornerEdgeStatus> edge_status;
 };
 
 // `grey` is CV_8UC1. Positions outside the image stay unrefined.

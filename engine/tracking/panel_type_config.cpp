@@ -12,9 +12,15 @@ void from_json(const nlohmann::json& j, View& v) {
   else throw nlohmann::json::other_error::create(501, "view must be \"left\" or \"right\", not \"" + s + "\"", &j);
 }
 
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerEdgeOptions, enabled, outer_radius_px, inner_radius_px,
+                                                separation_px, step_model, strip_half_px, min_gradient,
+                                                min_gradient_ratio, inlier_px, orientation_tol_deg, min_edgels,
+                                                min_span_px, max_line_offset_px, min_angle_deg, max_shift_px,
+                                                max_through_fraction, iterations)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_level, min_distance_px,
                                                 roi_reserve_px, window_px, block_size, max_corners,
-                                                subpix_half_window, subpix_max_iterations, subpix_epsilon)
+                                                subpix_half_window, subpix_max_iterations, subpix_epsilon,
+                                                edge_intersection)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,
                                                 max_iterations, epsilon)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_px, relative_tol_px,

@@ -7,6 +7,63 @@
 
 namespace pm {
 
+// Edge-intersection refinement of a cornerSubPix corner: OUR ADDITION beyond thesis 4.2.1.
+// cornerSubPix weights every gradient of its window, so the blurred junction at the vertex and
+// a third region meeting there (the mitre crease of a bevelled flange: skin, two sloping bands)
+// pull it 0.2-0.9 px off the vertex, and LK keeps that offset for the whole track. Here the
+// straight edges meeting at the corner are fitted to sub-pixel gradient-magnitude maxima on
+// their arms away from the vertex and intersected (corner_edge_refinement.h). Any two edges
+// through the vertex (two arms, or an arm and the crease) give the vertex.
+struct CornerEdgeOptions {
+  // Off by default: the bias goes (door 0.52 -> 0.25 px mean noise-free), but what remains is a
+  // random error independent per view (~0.3 px at sigma 2 noise), which does not cancel in the
+  // disparity as cornerSubPix's common bias does; door-clean seed 2 Z got worse (docs/estimator.md).
+  bool enabled = false;
+  // Edgels are taken in an annulus around the current estimate. Outer radius: as long as the
+  // arms allow, since the lines are extrapolated to the vertex (their noise there grows with
+  // 1/length^1.5), but below the 15.5 px diagonal of the 3 cm bevel band at 3.1 m (11 px): the
+  // mitre crease ends at the band's inner corner, where other edges begin.
+  double outer_radius_px = 12.0;
+  // Inner radius: the vertex pixel itself, whose gradient belongs to no single edge.
+  double inner_radius_px = 1.5;
+  // Each line is fitted only to edgels at least this far from every other line through the
+  // corner: two blurred edge profiles (image blur 0.7 px, 3x3 Sobel: ~0.9 px together) closer
+  // than ~3 sigma bend each other's gradient ridge (by ~0.05 px at 2.5 px, 0.25 px at 1.8 px).
+  double separation_px = 2.5;
+  // Final position of each line from a blurred-step model fitted to the intensities of its strip
+  // (this half width across: +-3 sigma of the blur plus a pixel, so both plateaus are seen).
+  bool step_model = true;
+  double strip_half_px = 3.0;
+  // Edgel = local maximum of the Sobel gradient magnitude along its gradient direction, at least
+  // this many grey levels per px (4.6x the 0.87 grey/px noise of the normalised Sobel on sigma 2
+  // pixel noise) and this fraction of the annulus' strongest gradient (drops weak clutter).
+  double min_gradient = 4.0;
+  double min_gradient_ratio = 0.25;
+  // A line's inliers: within this distance (~4x the 0.1-0.15 px edgel scatter at sigma 2 noise)
+  // and with gradient directions within this angle of the line's normal (same polarity).
+  double inlier_px = 0.5;
+  double orientation_tol_deg = 20.0;
+  // A line needs this many inlier edgels spread over this length along it (one pixel each:
+  // a 3-px arc of a small hole is not taken for a straight edge).
+  int min_edgels = 5;
+  double min_span_px = 4.0;
+  // Both lines must pass within this distance of the cornerSubPix point: cornerSubPix stays
+  // within ~1 px of a true vertex (its worst bias on synthetic wedges and on the door, 0.9 px).
+  double max_line_offset_px = 2.0;
+  // Below this angle between the two lines a normal error e moves the intersection by
+  // e / sin(angle) (x2 at 30 deg); such corners keep cornerSubPix.
+  double min_angle_deg = 30.0;
+  // The intersection replaces cornerSubPix only within this distance of it (else: another
+  // structure's edges were fitted).
+  double max_shift_px = 1.5;
+  // Each edge must end at the intersection: at most this fraction of its edgels may lie beyond
+  // it (noise and the separation zone allow a few; a line through a T-junction has ~half).
+  double max_through_fraction = 0.2;
+  // Re-centre the annulus on the intersection and fit again (the first annulus is centred on
+  // the biased cornerSubPix point).
+  int iterations = 2;
+};
+
 // Shi-Tomasi refinement of approximate MF positions inside a ROI around them (4.2.1).
 struct MfRefinementOptions {
   double quality_level = 0.02;  // T_Shi_Tomasi, relative to the ROI's strongest corner (4.2.1)
@@ -18,6 +75,7 @@ struct MfRefinementOptions {
   int subpix_half_window = 4;   // cv::cornerSubPix half window: 9x9, the MF window of 4.2.1
   int subpix_max_iterations = 40;
   double subpix_epsilon = 0.01;  // px
+  CornerEdgeOptions edge_intersection;  // after cornerSubPix; our addition (see above)
 };
 
 // Pyramidal LK (Bouguet) as used between stereo views at set-up (4.2.1).

@@ -13,6 +13,12 @@ panelmark_test(test_setup
     test_setup_sim.cpp
   LIBS pm_engine pm_db
   LABELS engine)
+# Sub-pixel bias of MF refinement (cornerSubPix, edge intersection) on synthetic corners and the
+# simulator's door and fender (renders its own noise-free and noisy datasets).
+panelmark_test(test_mf_corner_bias
+  SOURCES test_mf_corner_bias.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
 # Object detection on simulator arrivals: the criterion frame (door-clean) and the arrival rule
 # for a turned, closer panel (door-rotated); renders its own 12-frame datasets.
 panelmark_test(test_detection_sim

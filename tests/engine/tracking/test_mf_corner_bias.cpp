@@ -1,0 +1,371 @@
+// Sub-pixel bias of MF refinement (refineMfs: Shi-Tomasi + cornerSubPix 9x9, thesis 4.2.1) and of
+// the edge-intersection refinement after it (our addition, CornerEdgeOptions). Every MF position
+// of set-up and re-initialization comes from refineMfs, and LK keeps whatever offset it has
+// from the true corner for the whole track.
+//  - Synthetic corners (8x8 supersampled, blur 0.7 px like the simulator's optics) at 16
+//    sub-pixel phases: the L, the wedge and the bevel junction (skin + two sloping bands meeting
+//    along a mitre crease) where cornerSubPix is biased by 0.2-0.6 px; a hole and a straight edge,
+//    which must be left alone.
+//  - The simulator's door and fender over the whole travel, noise-free (only geometry and shading
+//    can bias the corner) and with the scenario's sensor noise, refined from the truth.
+// PM_CORNER_DIR keeps the renders there for reuse (re-render after a simulator change);
+// PM_CORNER_DEBUG=1 prints every MF view's error.
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/dataset/dataset.h"
+#include "engine/dataset/truth.h"
+#include "engine/sim/station_simulator.h"
+#include "engine/tracking/corner_edge_refinement.h"
+#include "engine/tracking/mf_refinement.h"
+#include "engine/tracking/panel_type_config.h"
+
+namespace pm {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+// ---------------------------------------------------------------- synthetic corners
+
+// shade(x, y) in coordinates relative to the vertex; 8x8 box supersampling, Gaussian blur.
+cv::Mat renderShape(const std::function<double(double, double)>& shade, const Vec2& vertex, double noise_sigma,
+                    std::mt19937& rng) {
+  constexpr int kSize = 64, kSub = 8;
+  cv::Mat img(kSize, kSize, CV_32F);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      double s = 0;
+      for (int j = 0; j < kSub; ++j)
+        for (int i = 0; i < kSub; ++i)
+          s += shade(x - 0.5 + (i + 0.5) / kSub - vertex.x(), y - 0.5 + (j + 0.5) / kSub - vertex.y());
+      img.at<float>(y, x) = static_cast<float>(s / (kSub * kSub));
+    }
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);  // the simulator's optics (docs/simulator.md)
+  if (noise_sigma > 0) {
+    std::normal_distribution<float> n(0.0f, static_cast<float>(noise_sigma));
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) img.at<float>(y, x) += n(rng);
+  }
+  cv::Mat g;
+  img.convertTo(g, CV_8U);
+  return g;
+}
+
+// Rotates (x, y) by -angle so that shapes can be defined axis-aligned.
+std::function<double(double, double)> rotated(std::function<double(double, double)> f, double angle_deg) {
+  const double c = std::cos(angle_deg * kPi / 180.0), s = std::sin(angle_deg * kPi / 180.0);
+  return [f, c, s](double x, double y) { return f(c * x + s * y, -s * x + c * y); };
+}
+
+struct Errors {
+  std::vector<double> d;
+  void add(double x) { d.push_back(x); }
+  double mean() const {
+    double s = 0;
+    for (double x : d) s += x;
+    return d.empty() ? 0.0 : s / static_cast<double>(d.size());
+  }
+  double max() const { return d.empty() ? 0.0 : *std::max_element(d.begin(), d.end()); }
+};
+
+struct ShapeErrors {
+  Errors subpix, edges;
+  int refined = 0, total = 0;
+};
+
+// Refines with refineMfs (Shi-Tomasi + cornerSubPix, then optionally edges) from the vertex
+// rounded to a pixel, at 16 sub-pixel phases of the vertex.
+ShapeErrors measureShape(const std::function<double(double, double)>& shade, double noise_sigma) {
+  std::mt19937 rng(7);
+  ShapeErrors e;
+  MfRefinementOptions off, on;
+  off.edge_intersection.enabled = false;
+  on.edge_intersection.enabled = true;
+  for (double a = 0; a < 1; a += 0.25)
+    for (double b = 0; b < 1; b += 0.25) {
+      const Vec2 v(32 + a, 32 + b);
+      const cv::Mat g = renderShape(shade, v, noise_sigma, rng);
+      const Vec2 start(std::round(v.x()), std::round(v.y()));
+      const RefinedMfs r0 = refineMfs(g, {start}, off), r1 = refineMfs(g, {start}, on);
+      if (!r0.refined[0]) continue;
+      ++e.total;
+      e.subpix.add((r0.points[0] - v).norm());
+      e.edges.add((r1.points[0] - v).norm());
+      if (r1.edge_status[0] == CornerEdgeStatus::Refined) ++e.refined;
+    }
+  return e;
+}
+
+const double kSkin = 150, kBandA = 120, kBandB = 132;
+// 90 deg L: the panel's outline corner against a darker background.
+double lCorner(double x, double y) { return (x > 0 && y > 0) ? kBandA : kSkin; }
+// 45 deg wedge.
+double wedge(double x, double y) { return (x > 0 && y > 0 && y < x) ? kBandA : kSkin; }
+// Bevel junction (the door's outer window corners): skin outside the L, two sloping bands of
+// different shading inside, meeting along the mitre crease y = x.
+double bevel(double x, double y) {
+  if (x <= 0 || y <= 0) return kSkin;
+  return y < x ? kBandA : kBandB;
+}
+
+void printShape(const char* name, const ShapeErrors& e) {
+  std::printf("[ measure ] %-18s cornerSubPix mean %.3f max %.3f px | edges mean %.3f max %.3f px (%d/%d refined)\n",
+              name, e.subpix.mean(), e.subpix.max(), e.edges.mean(), e.edges.max(), e.refined, e.total);
+}
+
+// Noise-free: the intersection of two blurred straight edges fitted away from the vertex is
+// unbiased; what remains is 8-bit quantisation and the step model's approximation of a
+// supersampled, blurred edge (measured <= 0.12 px). Bound: the issue's 0.15 px. cornerSubPix on
+// the same images errs by 0.2-0.66 px; the refinement must at least halve its mean.
+TEST(CornerEdgeRefinement, RemovesTheCornerSubPixBiasOfSyntheticCorners) {
+  struct Shape { const char* name; std::function<double(double, double)> f; };
+  const std::vector<Shape> shapes = {
+      {"L 90 deg", lCorner},          {"L 90 deg rot 20", rotated(lCorner, 20)},
+      {"wedge 45 deg", wedge},        {"wedge 45 rot 30", rotated(wedge, 30)},
+      {"bevel", bevel},               {"bevel rot -15", rotated(bevel, -15)},
+  };
+  for (const auto& s : shapes) {
+    const ShapeErrors e = measureShape(s.f, 0.0);
+    printShape(s.name, e);
+    ASSERT_EQ(e.total, 16) << s.name << ": Shi-Tomasi missed the corner";
+    EXPECT_EQ(e.refined, e.total) << s.name;
+    EXPECT_LE(e.edges.max(), 0.15) << s.name;
+    EXPECT_LT(e.edges.mean(), 0.5 * e.subpix.mean()) << s.name;
+  }
+}
+
+// Sensor noise sigma 2 (the simulator's): each line is extrapolated over ~10 px of arm to the
+// vertex, and a 30-grey-level edge locates to ~0.1 px per pixel row at sigma 2, so the
+// intersection keeps a random error of ~0.1-0.3 px (largest at 45 deg, where a line's normal
+// error is multiplied by 1/sin 45). Bound: 0.3 px mean, and below cornerSubPix's mean error.
+TEST(CornerEdgeRefinement, StaysBetterThanCornerSubPixUnderSensorNoise) {
+  for (const auto& [name, f] : std::vector<std::pair<const char*, std::function<double(double, double)>>>{
+           {"L noisy", lCorner}, {"wedge noisy", wedge}, {"bevel noisy", bevel}}) {
+    const ShapeErrors e = measureShape(f, 2.0);
+    printShape(name, e);
+    ASSERT_EQ(e.total, 16) << name;
+    EXPECT_GE(e.refined, 14) << name;
+    EXPECT_LE(e.edges.mean(), 0.3) << name;
+    EXPECT_LT(e.edges.mean(), e.subpix.mean()) << name;
+  }
+}
+
+// A hole (the fender's hole-centre MFs) has no straight edges and a straight edge has only one:
+// the cornerSubPix point must be kept as it is.
+TEST(CornerEdgeRefinement, KeepsTheStartPointWithoutTwoStraightEdges) {
+  std::mt19937 rng(3);
+  CornerEdgeOptions o;
+  o.enabled = true;
+  const cv::Mat hole = renderShape([](double x, double y) { return x * x + y * y < 9.0 ? 60.0 : kSkin; },
+                                   Vec2(32.3, 31.8), 0.0, rng);
+  const CornerEdgeResult h = refineCornerByEdges(hole, Vec2(32.3, 31.8), o);
+  EXPECT_NE(h.status, CornerEdgeStatus::Refined) << cornerEdgeStatusName(h.status);
+  EXPECT_EQ(h.point, Vec2(32.3, 31.8));
+
+  const cv::Mat edge = renderShape([](double x, double) { return x > 0 ? kBandA : kSkin; }, Vec2(32.4, 32), 0.0, rng);
+  const CornerEdgeResult s = refineCornerByEdges(edge, Vec2(32.4, 32), o);
+  EXPECT_EQ(s.status, CornerEdgeStatus::NoSecondLine) << cornerEdgeStatusName(s.status);
+  EXPECT_EQ(s.point, Vec2(32.4, 32));
+
+  // A 20 deg sliver: the lines meet at less than min_angle_deg (30).
+  const cv::Mat sliver = renderShape(
+      [](double x, double y) { return (x > 0 && y > 0 && y < x * std::tan(20 * kPi / 180)) ? kBandA : kSkin; },
+      Vec2(32, 32), 0.0, rng);
+  const CornerEdgeResult p = refineCornerByEdges(sliver, Vec2(33.0, 32.2), o);
+  EXPECT_EQ(p.status, CornerEdgeStatus::NearParallel) << cornerEdgeStatusName(p.status);
+
+  // Disabled: nothing happens; outside the image: kept.
+  CornerEdgeOptions off = o;
+  off.enabled = false;
+  EXPECT_EQ(refineCornerByEdges(hole, Vec2(32, 32), off).status, CornerEdgeStatus::Disabled);
+  EXPECT_EQ(refineCornerByEdges(hole, Vec2(2, 2), o).status, CornerEdgeStatus::OutsideImage);
+}
+
+// The option is a panel type setting like the other refinement fields; off by default
+// (docs/estimator.md: its per-view random error does not cancel in the disparity).
+TEST(CornerEdgeRefinement, IsSetFromThePanelTypeJsonAndOffByDefault) {
+  EXPECT_FALSE(MfRefinementOptions{}.edge_intersection.enabled);
+  auto c = panelTypeConfigFromJson(R"({"setup": {"refinement": {"edge_intersection":
+                                        {"enabled": true, "outer_radius_px": 9}}},
+                                       "reinitialization": {"refinement": {"edge_intersection": {"enabled": true}}}})");
+  ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_TRUE(c->setup.refinement.edge_intersection.enabled);
+  EXPECT_DOUBLE_EQ(c->setup.refinement.edge_intersection.outer_radius_px, 9.0);
+  EXPECT_DOUBLE_EQ(c->setup.refinement.edge_intersection.separation_px, CornerEdgeOptions{}.separation_px);
+  EXPECT_TRUE(c->reinitialization.refinement.edge_intersection.enabled);
+  auto round = panelTypeConfigFromJson(panelTypeConfigToJson(*c));
+  ASSERT_TRUE(round.ok()) << round.message();
+  EXPECT_DOUBLE_EQ(round->setup.refinement.edge_intersection.outer_radius_px, 9.0);
+  auto bad = panelTypeConfigFromJson(R"({"setup": {"refinement": {"edge_intersection": {"radius": 9}}}})", "door.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("setup.refinement.edge_intersection.radius"), std::string::npos) << bad.message();
+}
+
+// ---------------------------------------------------------------- the simulator's panels
+
+const fs::path& renderRoot() {
+  static const fs::path p = [] {
+    const char* keep = std::getenv("PM_CORNER_DIR");
+    return keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_corner_bias_" + std::to_string(::getpid()));
+  }();
+  return p;
+}
+
+// The whole travel at the scenario's 0.5 Hz (panel 27 cm upstream .. 27 cm downstream): the
+// MFs seen from the whole range of viewing angles of a sequence.
+std::string render(const std::string& name, const std::string& scenario,
+                   std::vector<std::pair<std::string, std::string>> settings) {
+  const fs::path dir = renderRoot() / name;
+  if (fs::exists(dir / "station.json")) return dir.string();
+  fs::create_directories(renderRoot());
+  sim::SimulationRequest r;
+  r.scenario = scenario;
+  r.out_dir = dir.string();
+  r.seed = 1;
+  r.settings = std::move(settings);
+  auto s = sim::simulateDataset(r);
+  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.message());
+  return s.ok() ? dir.string() : std::string();
+}
+
+struct PanelErrors {
+  Errors off, on;
+  std::map<std::string, int> status;  // edge refinement outcome per MF view
+  std::vector<double> per_mf_off, per_mf_on;  // mean per MF
+};
+
+// refineMfs from the truth of every visible MF view (all of a frame's MFs in one call, as the
+// set-up does), without and with the edge intersection.
+PanelErrors measurePanel(const std::string& dir) {
+  PanelErrors p;
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  if (!ds.ok() || !truth.ok()) {
+    ADD_FAILURE() << (ds.ok() ? truth.message() : ds.message());
+    return p;
+  }
+  MfRefinementOptions off, on;
+  off.edge_intersection.enabled = false;
+  on.edge_intersection.enabled = true;
+  const size_t n = static_cast<size_t>(truth->mf_model.cols());
+  std::vector<double> sum_off(n, 0.0), sum_on(n, 0.0);
+  std::vector<int> count(n, 0);
+  for (const auto& f : truth->frames)
+    for (View v : {View::Left, View::Right}) {
+      auto img = ds->loadFrame(f.index, v);
+      if (!img.ok()) { ADD_FAILURE() << img.message(); return p; }
+      const auto& px = v == View::Left ? f.pose.mf_left : f.pose.mf_right;
+      const auto& vis = v == View::Left ? f.visible_left : f.visible_right;
+      std::vector<Vec2> start;
+      std::vector<size_t> idx;
+      for (size_t i = 0; i < px.size(); ++i)
+        if (vis[i]) { start.push_back(px[i]); idx.push_back(i); }
+      const RefinedMfs r0 = refineMfs(*img, start, off), r1 = refineMfs(*img, start, on);
+      for (size_t k = 0; k < idx.size(); ++k) {
+        if (!r0.refined[k]) { ++p.status["no_corner"]; continue; }
+        const double e0 = (r0.points[k] - start[k]).norm(), e1 = (r1.points[k] - start[k]).norm();
+        p.off.add(e0);
+        p.on.add(e1);
+        ++p.status[cornerEdgeStatusName(r1.edge_status[k])];
+        sum_off[idx[k]] += e0;
+        sum_on[idx[k]] += e1;
+        ++count[idx[k]];
+        if (std::getenv("PM_CORNER_DEBUG"))
+          std::printf("frame %2d view %s MF %zu: cornerSubPix (%+.3f, %+.3f) edges (%+.3f, %+.3f) %s\n", f.index,
+                      viewName(v), idx[k], r0.points[k].x() - start[k].x(), r0.points[k].y() - start[k].y(),
+                      r1.points[k].x() - start[k].x(), r1.points[k].y() - start[k].y(),
+                      cornerEdgeStatusName(r1.edge_status[k]));
+      }
+    }
+  for (size_t i = 0; i < n; ++i) {
+    p.per_mf_off.push_back(count[i] ? sum_off[i] / count[i] : 0.0);
+    p.per_mf_on.push_back(count[i] ? sum_on[i] / count[i] : 0.0);
+  }
+  return p;
+}
+
+void printPanel(const std::string& label, const PanelErrors& p) {
+  std::printf("[ measure ] %s: cornerSubPix mean %.3f max %.3f px | + edges mean %.3f max %.3f px (%zu MF views)\n",
+              label.c_str(), p.off.mean(), p.off.max(), p.on.mean(), p.on.max(), p.off.d.size());
+  std::printf("[ measure ] %s per-MF mean off/on:", label.c_str());
+  for (size_t i = 0; i < p.per_mf_off.size(); ++i) std::printf(" %zu:%.2f/%.2f", i, p.per_mf_off[i], p.per_mf_on[i]);
+  std::printf("\n[ measure ] %s edge status:", label.c_str());
+  for (const auto& [k, c] : p.status) std::printf(" %s %d", k.c_str(), c);
+  std::printf("\n");
+}
+
+class MfCornerBias : public ::testing::Test {
+ protected:
+  static void TearDownTestSuite() {
+    if (!std::getenv("PM_CORNER_DIR")) fs::remove_all(renderRoot());
+  }
+};
+
+// The door's 8 window-flange MFs are bevel corners (the skin meets two sloping bands that meet
+// each other along the mitre crease; one band often has the skin's shade, which leaves a 45 deg
+// wedge); cornerSubPix errs by 0.52 px mean there. The 2 handle-pocket MFs have a diagonal of
+// ~4 px beyond the separation zone: too short for a line, they keep cornerSubPix (~0.5 px),
+// which alone holds the mean above ~0.1 px. Measured with the refinement: 0.25 px mean.
+// Bounds: at most 0.3 px mean and at most 60% of cornerSubPix's mean. NOT the 0.15 px goal.
+TEST_F(MfCornerBias, DoorNoiseFree) {
+  const std::string dir = render("door_nf", "door-clean", {{"noise.sigma", "0"}});
+  ASSERT_FALSE(dir.empty());
+  const PanelErrors p = measurePanel(dir);
+  printPanel("door noise-free", p);
+  ASSERT_GT(p.off.d.size(), 300u);  // 21 frames x 2 views x 10 MFs, all visible
+  EXPECT_LE(p.on.mean(), 0.3);
+  EXPECT_LE(p.on.mean(), 0.6 * p.off.mean());
+  EXPECT_GE(p.status.at("refined"), static_cast<int>(0.7 * static_cast<double>(p.off.d.size())));
+}
+
+// With the scenario's sensor noise the lines' random error adds (measured 0.36 vs 0.52 px mean):
+// the refinement must still remove at least a fifth of the error.
+TEST_F(MfCornerBias, DoorWithSensorNoise) {
+  const std::string dir = render("door_noisy", "door-clean", {});
+  ASSERT_FALSE(dir.empty());
+  const PanelErrors p = measurePanel(dir);
+  printPanel("door noisy", p);
+  ASSERT_GT(p.off.d.size(), 300u);
+  EXPECT_LE(p.on.mean(), 0.8 * p.off.mean());
+}
+
+// fender-people without the people: the bias of the panel geometry alone. The fender's large
+// errors are not corner rounding: hole centres (MFs 7-9, kept as they are: no straight edges)
+// and outline corners whose nearest Shi-Tomasi corner is a junction with a background edge
+// 1-3 px away. The refinement does not fix those (measured 1.24 -> 1.27 px noise-free,
+// 1.32 -> 1.35 px noisy); this guards that it does not make the fender more than 5% worse.
+TEST_F(MfCornerBias, FenderNoiseFree) {
+  const std::string dir = render("fender_nf", "fender-people", {{"occluders.people", "0"}, {"noise.sigma", "0"}});
+  ASSERT_FALSE(dir.empty());
+  const PanelErrors p = measurePanel(dir);
+  printPanel("fender noise-free", p);
+  ASSERT_GT(p.off.d.size(), 200u);
+  EXPECT_LE(p.on.mean(), 1.05 * p.off.mean());
+}
+
+TEST_F(MfCornerBias, FenderWithSensorNoise) {
+  const std::string dir = render("fender_noisy", "fender-people", {{"occluders.people", "0"}});
+  ASSERT_FALSE(dir.empty());
+  const PanelErrors p = measurePanel(dir);
+  printPanel("fender noisy", p);
+  ASSERT_GT(p.off.d.size(), 200u);
+  EXPECT_LE(p.on.mean(), 1.05 * p.off.mean());
+}
+
+}  // namespace
+}  // namespace pm
