@@ -28,7 +28,7 @@ cv::Rect mfRoi(const std::vector<Vec2>& points, int reserve, cv::Size image) {
 RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
                      const MfRefinementOptions& o) {
   RefinedMfs out{approx, std::vector<bool>(approx.size(), false),
-                 std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled)};
+                 std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled), approx};
   const cv::Rect roi = mfRoi(approx, o.roi_reserve_px, grey.size());
   // cornerSubPix needs its window (plus one pixel) inside the image it works on.
   if (roi.width < 2 * o.subpix_half_window + 3 || roi.height < 2 * o.subpix_half_window + 3)
@@ -55,6 +55,7 @@ RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
         out.refined[i] = true;
       }
     }
+    out.subpix_points[i] = out.points[i];
     if (out.refined[i] && o.edge_intersection.enabled) {
       const CornerEdgeResult e = refineCornerByEdges(grey, out.points[i], o.edge_intersection);
       out.points[i] = e.point;
@@ -62,6 +63,21 @@ RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
     }
   }
   return out;
+}
+
+void shareEdgeCorrection(RefinedMfs& left, RefinedMfs& right) {
+  const size_t n = std::min(left.points.size(), right.points.size());
+  for (size_t i = 0; i < n; ++i) {
+    const bool l = i < left.edge_status.size() && left.edge_status[i] == CornerEdgeStatus::Refined;
+    const bool r = i < right.edge_status.size() && right.edge_status[i] == CornerEdgeStatus::Refined;
+    if (!l && !r) continue;
+    Vec2 shift = Vec2::Zero();
+    if (l) shift += left.points[i] - left.subpix_points[i];
+    if (r) shift += right.points[i] - right.subpix_points[i];
+    shift /= (l && r) ? 2.0 : 1.0;
+    left.points[i] = left.subpix_points[i] + shift;
+    right.points[i] = right.subpix_points[i] + shift;
+  }
 }
 
 }  // namespace pm

@@ -25,10 +25,19 @@ struct RefinedMfs {
   // Per MF: whether the edge intersection replaced the cornerSubPix point, or why not
   // (Disabled also for an MF without a corner).
   std::vector<CornerEdgeStatus> edge_status;
+  std::vector<Vec2> subpix_points;  // the cornerSubPix (or unchanged) positions, before the edges
 };
 
 // `grey` is CV_8UC1. Positions outside the image stay unrefined.
 RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
                      const MfRefinementOptions& options);
+
+// Stereo use of the edge refinement (our addition): cornerSubPix's bias at one MF is nearly the
+// same in both views (same corner, ~8 deg apart), so it cancels in the disparity, while the
+// edge intersection's remaining error is random and independent per view. This moves both views'
+// cornerSubPix points by the same shift, the mean of the views' edge corrections (one view's if
+// only it was refined): the common bias goes, the disparity keeps cornerSubPix's precision.
+// `left` and `right` hold the same MFs in the same order.
+void shareEdgeCorrection(RefinedMfs& left, RefinedMfs& right);
 
 }  // namespace pm

@@ -216,6 +216,27 @@ TEST(CornerEdgeRefinement, IsSetFromThePanelTypeJsonAndOffByDefault) {
   EXPECT_NE(bad.message().find("setup.refinement.edge_intersection.radius"), std::string::npos) << bad.message();
 }
 
+// shareEdgeCorrection: both views move by the mean of their edge corrections, or by the one
+// view's that was refined; an MF refined in neither view stays.
+TEST(CornerEdgeRefinement, SharedCorrectionMovesBothViewsAlike) {
+  RefinedMfs l, r;
+  l.subpix_points = {Vec2(10, 10), Vec2(20, 20), Vec2(30, 30)};
+  r.subpix_points = {Vec2(5, 10), Vec2(15, 20), Vec2(25, 30)};
+  l.points = {Vec2(10.4, 10), Vec2(20.3, 20.1), Vec2(30, 30)};
+  r.points = {Vec2(5.2, 10.2), Vec2(15.9, 20.9), Vec2(25, 30)};
+  l.refined = r.refined = {true, true, true};
+  l.edge_status = {CornerEdgeStatus::Refined, CornerEdgeStatus::Refined, CornerEdgeStatus::NoSecondLine};
+  r.edge_status = {CornerEdgeStatus::Refined, CornerEdgeStatus::TooFar, CornerEdgeStatus::Disabled};
+  r.points[1] = r.subpix_points[1];  // TooFar keeps the cornerSubPix point
+  shareEdgeCorrection(l, r);
+  EXPECT_TRUE(l.points[0].isApprox(Vec2(10.3, 10.1)));
+  EXPECT_TRUE(r.points[0].isApprox(Vec2(5.3, 10.1)));
+  EXPECT_TRUE(l.points[1].isApprox(Vec2(20.3, 20.1)));
+  EXPECT_TRUE(r.points[1].isApprox(Vec2(15.3, 20.1)));
+  EXPECT_EQ(l.points[2], Vec2(30, 30));
+  EXPECT_EQ(r.points[2], Vec2(25, 30));
+}
+
 // ---------------------------------------------------------------- the simulator's panels
 
 const fs::path& renderRoot() {
@@ -244,13 +265,16 @@ std::string render(const std::string& name, const std::string& scenario,
 }
 
 struct PanelErrors {
-  Errors off, on;
-  std::map<std::string, int> status;  // edge refinement outcome per MF view
+  Errors off, on, shared;               // |refined - truth| per MF view
+  Errors disp_off, disp_on, disp_shared;  // |(e_left - e_right)|: the stereo disparity's error
+  std::map<std::string, int> status;    // edge refinement outcome per MF view
   std::vector<double> per_mf_off, per_mf_on;  // mean per MF
 };
 
-// refineMfs from the truth of every visible MF view (all of a frame's MFs in one call, as the
-// set-up does), without and with the edge intersection.
+// refineMfs from the truth of every MF visible in both views (all of a frame's MFs in one call
+// per view, as set-up and re-initialization do): cornerSubPix alone ("off"), with the edge
+// intersection per view ("on"), and with the views' edge corrections shared ("shared",
+// shareEdgeCorrection).
 PanelErrors measurePanel(const std::string& dir) {
   PanelErrors p;
   auto ds = openDataset(dir);
@@ -265,33 +289,50 @@ PanelErrors measurePanel(const std::string& dir) {
   const size_t n = static_cast<size_t>(truth->mf_model.cols());
   std::vector<double> sum_off(n, 0.0), sum_on(n, 0.0);
   std::vector<int> count(n, 0);
-  for (const auto& f : truth->frames)
-    for (View v : {View::Left, View::Right}) {
-      auto img = ds->loadFrame(f.index, v);
-      if (!img.ok()) { ADD_FAILURE() << img.message(); return p; }
-      const auto& px = v == View::Left ? f.pose.mf_left : f.pose.mf_right;
-      const auto& vis = v == View::Left ? f.visible_left : f.visible_right;
-      std::vector<Vec2> start;
-      std::vector<size_t> idx;
-      for (size_t i = 0; i < px.size(); ++i)
-        if (vis[i]) { start.push_back(px[i]); idx.push_back(i); }
-      const RefinedMfs r0 = refineMfs(*img, start, off), r1 = refineMfs(*img, start, on);
-      for (size_t k = 0; k < idx.size(); ++k) {
-        if (!r0.refined[k]) { ++p.status["no_corner"]; continue; }
-        const double e0 = (r0.points[k] - start[k]).norm(), e1 = (r1.points[k] - start[k]).norm();
+  for (const auto& f : truth->frames) {
+    auto il = ds->loadFrame(f.index, View::Left), ir = ds->loadFrame(f.index, View::Right);
+    if (!il.ok() || !ir.ok()) { ADD_FAILURE() << (il.ok() ? ir.message() : il.message()); return p; }
+    std::vector<Vec2> tl, tr;
+    std::vector<size_t> idx;
+    for (size_t i = 0; i < n; ++i)
+      if (f.visible_left[i] && f.visible_right[i]) {
+        tl.push_back(f.pose.mf_left[i]);
+        tr.push_back(f.pose.mf_right[i]);
+        idx.push_back(i);
+      }
+    const RefinedMfs l0 = refineMfs(*il, tl, off), r0 = refineMfs(*ir, tr, off);
+    const RefinedMfs l1 = refineMfs(*il, tl, on), r1 = refineMfs(*ir, tr, on);
+    RefinedMfs l2 = l1, r2 = r1;
+    shareEdgeCorrection(l2, r2);
+    for (size_t k = 0; k < idx.size(); ++k) {
+      for (int v = 0; v < 2; ++v) {
+        const RefinedMfs& a0 = v == 0 ? l0 : r0;
+        const RefinedMfs& a1 = v == 0 ? l1 : r1;
+        const RefinedMfs& a2 = v == 0 ? l2 : r2;
+        const Vec2& t = v == 0 ? tl[k] : tr[k];
+        if (!a0.refined[k]) { ++p.status["no_corner"]; continue; }
+        const double e0 = (a0.points[k] - t).norm(), e1 = (a1.points[k] - t).norm();
         p.off.add(e0);
         p.on.add(e1);
-        ++p.status[cornerEdgeStatusName(r1.edge_status[k])];
+        p.shared.add((a2.points[k] - t).norm());
+        ++p.status[cornerEdgeStatusName(a1.edge_status[k])];
         sum_off[idx[k]] += e0;
         sum_on[idx[k]] += e1;
         ++count[idx[k]];
         if (std::getenv("PM_CORNER_DEBUG"))
           std::printf("frame %2d view %s MF %zu: cornerSubPix (%+.3f, %+.3f) edges (%+.3f, %+.3f) %s\n", f.index,
-                      viewName(v), idx[k], r0.points[k].x() - start[k].x(), r0.points[k].y() - start[k].y(),
-                      r1.points[k].x() - start[k].x(), r1.points[k].y() - start[k].y(),
-                      cornerEdgeStatusName(r1.edge_status[k]));
+                      v == 0 ? "left" : "right", idx[k], a0.points[k].x() - t.x(), a0.points[k].y() - t.y(),
+                      a1.points[k].x() - t.x(), a1.points[k].y() - t.y(), cornerEdgeStatusName(a1.edge_status[k]));
       }
+      if (!l0.refined[k] || !r0.refined[k]) continue;
+      const auto disp = [&](const RefinedMfs& a, const RefinedMfs& b) {
+        return ((a.points[k] - tl[k]) - (b.points[k] - tr[k])).norm();
+      };
+      p.disp_off.add(disp(l0, r0));
+      p.disp_on.add(disp(l1, r1));
+      p.disp_shared.add(disp(l2, r2));
     }
+  }
   for (size_t i = 0; i < n; ++i) {
     p.per_mf_off.push_back(count[i] ? sum_off[i] / count[i] : 0.0);
     p.per_mf_on.push_back(count[i] ? sum_on[i] / count[i] : 0.0);
@@ -300,8 +341,14 @@ PanelErrors measurePanel(const std::string& dir) {
 }
 
 void printPanel(const std::string& label, const PanelErrors& p) {
-  std::printf("[ measure ] %s: cornerSubPix mean %.3f max %.3f px | + edges mean %.3f max %.3f px (%zu MF views)\n",
-              label.c_str(), p.off.mean(), p.off.max(), p.on.mean(), p.on.max(), p.off.d.size());
+  std::printf("[ measure ] %s: cornerSubPix mean %.3f max %.3f px | + edges mean %.3f max %.3f px | shared mean %.3f "
+              "max %.3f px (%zu MF views)\n",
+              label.c_str(), p.off.mean(), p.off.max(), p.on.mean(), p.on.max(), p.shared.mean(), p.shared.max(),
+              p.off.d.size());
+  std::printf("[ measure ] %s disparity error: cornerSubPix mean %.3f max %.3f | edges %.3f max %.3f | shared %.3f "
+              "max %.3f px (%zu MFs)\n",
+              label.c_str(), p.disp_off.mean(), p.disp_off.max(), p.disp_on.mean(), p.disp_on.max(),
+              p.disp_shared.mean(), p.disp_shared.max(), p.disp_off.d.size());
   std::printf("[ measure ] %s per-MF mean off/on:", label.c_str());
   for (size_t i = 0; i < p.per_mf_off.size(); ++i) std::printf(" %zu:%.2f/%.2f", i, p.per_mf_off[i], p.per_mf_on[i]);
   std::printf("\n[ measure ] %s edge status:", label.c_str());
@@ -330,11 +377,16 @@ TEST_F(MfCornerBias, DoorNoiseFree) {
   ASSERT_GT(p.off.d.size(), 300u);  // 21 frames x 2 views x 10 MFs, all visible
   EXPECT_LE(p.on.mean(), 0.3);
   EXPECT_LE(p.on.mean(), 0.6 * p.off.mean());
+  EXPECT_LE(p.shared.mean(), 0.6 * p.off.mean());
+  EXPECT_LE(p.disp_shared.mean(), p.disp_off.mean() + 1e-9);  // a common shift: disparity kept
   EXPECT_GE(p.status.at("refined"), static_cast<int>(0.7 * static_cast<double>(p.off.d.size())));
 }
 
 // With the scenario's sensor noise the lines' random error adds (measured 0.36 vs 0.52 px mean):
-// the refinement must still remove at least a fifth of the error.
+// the refinement must still remove at least a fifth of the error. That error is independent per
+// view, so per view it raises the disparity's error (measured 0.32 -> 0.40 px mean); shared
+// between the views (shareEdgeCorrection) it keeps cornerSubPix's disparity and halves the
+// correction's variance (measured 0.33 px per view).
 TEST_F(MfCornerBias, DoorWithSensorNoise) {
   const std::string dir = render("door_noisy", "door-clean", {});
   ASSERT_FALSE(dir.empty());
@@ -342,6 +394,9 @@ TEST_F(MfCornerBias, DoorWithSensorNoise) {
   printPanel("door noisy", p);
   ASSERT_GT(p.off.d.size(), 300u);
   EXPECT_LE(p.on.mean(), 0.8 * p.off.mean());
+  EXPECT_LE(p.shared.mean(), 0.8 * p.off.mean());
+  EXPECT_LE(p.shared.mean(), p.on.mean());
+  EXPECT_LE(p.disp_shared.mean(), p.disp_off.mean() + 1e-9);
 }
 
 // fender-people without the people: the bias of the panel geometry alone. The fender's large
@@ -356,6 +411,7 @@ TEST_F(MfCornerBias, FenderNoiseFree) {
   printPanel("fender noise-free", p);
   ASSERT_GT(p.off.d.size(), 200u);
   EXPECT_LE(p.on.mean(), 1.05 * p.off.mean());
+  EXPECT_LE(p.shared.mean(), 1.05 * p.off.mean());
 }
 
 TEST_F(MfCornerBias, FenderWithSensorNoise) {
@@ -365,6 +421,7 @@ TEST_F(MfCornerBias, FenderWithSensorNoise) {
   printPanel("fender noisy", p);
   ASSERT_GT(p.off.d.size(), 200u);
   EXPECT_LE(p.on.mean(), 1.05 * p.off.mean());
+  EXPECT_LE(p.shared.mean(), 1.05 * p.off.mean());
 }
 
 }  // namespace
