@@ -60,6 +60,52 @@ std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineR
     out.drifted[size_t(i)] = !(out.residual[size_t(i)] <= o.image_drift_px);
     if (!out.drifted[size_t(i)]) good.push_back(int(i));
   }
+  if (!passesCardinalityAndCollinearity(ref, good, o) && o.consensus_fit) {
+    // Our addition: several MFs wrong at once (a re-initialization under a moving occluder:
+    // door-robot CamL MFs 0, 3, 4, 7 off by 13-19 px) pull the all-MF fit so far that no 3 MFs
+    // agree with it, and the thesis' retry from the best MF inherits the same fit. Every
+    // non-collinear triple of candidates is fitted instead (Arun, then the re-projection
+    // refinement), and the triple that the most MFs agree with wins (RANSAC's consensus over
+    // all minimal sets; 120 triples for 10 MFs).
+    size_t best_count = 0;
+    double best_sum = 0.0;
+    PoseRefinement best;
+    const size_t m = candidates.size();
+    for (size_t a = 0; a < m; ++a)
+      for (size_t b = a + 1; b < m; ++b)
+        for (size_t c = b + 1; c < m; ++c) {
+          const std::vector<int> triple = {candidates[a], candidates[b], candidates[c]};
+          if (!passesCardinalityAndCollinearity(ref, triple, o)) continue;
+          auto t = estimateRigidArun(columns(ref.cloud, triple), columns(set.mf_3d, triple));
+          if (!t) continue;
+          PoseRefinement r = refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, triple, *t, po);
+          size_t count = 0;
+          double sum = 0.0;
+          for (long i = 0; i < n; ++i)
+            if (r.residual_px[size_t(i)] <= o.image_drift_px) ++count, sum += r.residual_px[size_t(i)];
+          if (count > best_count || (count == best_count && count > 0 && sum < best_sum)) {
+            best_count = count;
+            best_sum = sum;
+            best = std::move(r);
+          }
+        }
+    if (best_count >= size_t(o.min_good_mfs)) {
+      std::vector<int> inliers;
+      for (long i = 0; i < n; ++i)
+        if (best.residual_px[size_t(i)] <= o.image_drift_px) inliers.push_back(int(i));
+      const PoseRefinement refined =
+          refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, inliers, best.reference_to_current, po);
+      out.residual = refined.residual_px;
+      good.clear();
+      for (long i = 0; i < n; ++i) {
+        out.drifted[size_t(i)] = !(out.residual[size_t(i)] <= o.image_drift_px);
+        if (!out.drifted[size_t(i)]) good.push_back(int(i));
+      }
+      if (passesCardinalityAndCollinearity(ref, good, o))
+        return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, good, refined.reference_to_current, po)
+            .reference_to_current;
+    }
+  }
   if (!passesCardinalityAndCollinearity(ref, good, o)) return std::nullopt;
   std::vector<int> fit_on;
   for (int i : good)

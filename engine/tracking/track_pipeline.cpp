@@ -76,7 +76,9 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
           f.events.push_back({"reinit_failed", View::Left, -1, re.message()});
         } else {
           f.events.insert(f.events.end(), re->events.begin(), re->events.end());
-          auto c = TrackingController::create(ds.sspme, {*left, *right, re->mf_left, re->mf_right},
+          auto c = TrackingController::create(ds.sspme,
+                                              {*left, *right, re->mf_left, re->mf_right, init.init_left,
+                                               init.init_right, init.mf_left, init.mf_right, init.mf_3d},
                                               options.tracking);
           if (!c) {
             f.events.push_back({"reinit_failed", View::Left, -1, c.message()});
@@ -87,6 +89,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
             f.mf_left = controller->last().mf_left;
             f.mf_right = controller->last().mf_right;
             f.mf_3d = controller->last().mf_3d;
+            f.events.insert(f.events.end(), controller->last().events.begin(), controller->last().events.end());
           }
         }
       }

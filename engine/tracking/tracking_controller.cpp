@@ -63,14 +63,39 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
   if (m.failed > 0)
     return makeError("tracking: " + std::to_string(m.failed) +
                      " start MFs cannot be triangulated (missing, or behind the cameras)");
-  auto ref = makeFineReference(m.mf_3d, *left, *right, m.mf_left, m.mf_right);
+  const bool setup_model = options.supervision && options.fine.setup_reference &&
+                           size_t(start.setup_cloud.cols()) == n && start.setup_mf_left.size() == n &&
+                           start.setup_mf_right.size() == n && !start.setup_left.empty() &&
+                           !start.setup_right.empty();
+  Expected<FineReference> ref = makeError("no reference");
+  if (setup_model) {
+    auto sl = c.checkFrame(start.setup_left, rig.left, "left set-up");
+    if (!sl) return sl.error();
+    auto sr = c.checkFrame(start.setup_right, rig.right, "right set-up");
+    if (!sr) return sr.error();
+    ref = makeFineReference(start.setup_cloud, *sl, *sr, start.setup_mf_left, start.setup_mf_right);
+  } else {
+    ref = makeFineReference(m.mf_3d, *left, *right, m.mf_left, m.mf_right);
+  }
   if (!ref) return makeError("tracking start: " + ref.message());
   c.reference_ = std::move(*ref);
-  c.last_.mf_left = m.mf_left;
-  c.last_.mf_right = m.mf_right;
-  c.last_.mf_3d = m.mf_3d;
-  c.topology_[0] = buildTopologyBuffers(m.mf_left);
-  c.topology_[1] = buildTopologyBuffers(m.mf_right);
+  MfSet set;
+  set.mf_left = m.mf_left;
+  set.mf_right = m.mf_right;
+  set.mf_3d = m.mf_3d;
+  if (setup_model) {
+    // The re-initialized MFs are checked against the set-up's model like any tracked frame.
+    set.measured.assign(n, true);
+    const TopologyBuffers tl = buildTopologyBuffers(m.mf_left), tr = buildTopologyBuffers(m.mf_right);
+    FineOutcome fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, c.last_.events);
+    c.last_.fine_path = fine.path;
+  }
+  c.last_.mf_left = set.mf_left;
+  c.last_.mf_right = set.mf_right;
+  c.last_.mf_3d = set.mf_3d;
+  c.start_cloud_ = set.mf_3d;
+  c.topology_[0] = buildTopologyBuffers(set.mf_left);
+  c.topology_[1] = buildTopologyBuffers(set.mf_right);
   c.pyramid_[0] = buildFramePyramid(*left, options.lk);
   c.pyramid_[1] = buildFramePyramid(*right, options.lk);
   return c;
@@ -168,7 +193,7 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
   } else {
     out.events.push_back({"motion_unavailable", View::Right, -1, motion.message()});
   }
-  if (auto pose = estimateMotion(reference_.cloud, out.mf_3d, options_.motion)) out.pose = *pose;
+  if (auto pose = estimateMotion(start_cloud_, out.mf_3d, options_.motion)) out.pose = *pose;
 
   pyramid_[0] = std::move(cur[0]);
   pyramid_[1] = std::move(cur[1]);

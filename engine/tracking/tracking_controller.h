@@ -24,6 +24,11 @@ namespace pm {
 struct TrackingStart {
   cv::Mat left, right;                  // grey frames (CV_8UC1, or CV_8UC3 converted)
   std::vector<Vec2> mf_left, mf_right;  // image pixels, click order
+  // Optional: the set-up's init frames, MFs and cloud (InitializationData), the rigid model of
+  // fine supervision when options.fine.setup_reference (empty: the start frame is the model).
+  cv::Mat setup_left, setup_right;
+  std::vector<Vec2> setup_mf_left, setup_mf_right;
+  Points3 setup_cloud;
 };
 
 struct TrackedFrame {
@@ -64,6 +69,7 @@ class TrackingController {
   FramePyramid pyramid_[2];
   TopologyBuffers topology_[2];
   TrackedFrame last_;
+  Points3 start_cloud_;  // the first frame's MFs: TrackedFrame::pose is relative to it
 };
 
 }  // namespace pm

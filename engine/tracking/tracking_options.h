@@ -66,6 +66,16 @@ struct FineSupervisionOptions {
   // ~3x the ~0.35 px RMS of a good MF's model miss: LK's ~0.2 px per-frame error plus the
   // reference cloud's depth error seen from a slightly different viewpoint.
   double image_drift_px = 1.0;
+  // Our addition: the rigid model of the MFs (the "GT" structure of 5.4.2.2) is the set-up's
+  // cloud, triangulated on the installation engineer's verified init frames, instead of the
+  // re-initialized first frame. Re-initialization on a frame where an occluder is moving in can
+  // put visible MFs 13-17 px off (door-robot seed 1, CamL MFs 3 and 7); with the first frame as
+  // the model those errors are part of the model and are never corrected. The first frame is
+  // also checked against this model. Needs TrackingStart::setup_*; off = the first frame.
+  bool setup_reference = true;
+  // Our addition (image_space_fit only): when no 3 MFs agree with the fit of all MFs, the
+  // consensus of all MF triples (fine_supervisor.cpp) picks the rigid pose most MFs agree with.
+  bool consensus_fit = true;
 };
 
 // Variance-normalized correlation with block-truncation masks, thesis 5.4.2.2 (Fig. 5.9).

@@ -79,7 +79,9 @@ Fields<FineSupervisionOptions> fineFields() {
       .add("reproject_all", &FineSupervisionOptions::reproject_all)
       .add("image_space_fit", &FineSupervisionOptions::image_space_fit)
       .add("image_drift_px", &FineSupervisionOptions::image_drift_px)
-      .add("fit_measured_only", &FineSupervisionOptions::fit_measured_only);
+      .add("fit_measured_only", &FineSupervisionOptions::fit_measured_only)
+      .add("setup_reference", &FineSupervisionOptions::setup_reference)
+      .add("consensus_fit", &FineSupervisionOptions::consensus_fit);
   return f;
 }
 Fields<VncOptions> vncFields() {

@@ -230,6 +230,67 @@ TEST(FineSupervision, ImageSpaceFitFlagsOnlyTheDriftedMfAndReprojectsIt) {
   }
 }
 
+// Six of ten MFs wrong at once, four by 13-17 px in CamL and two by ~9 px in CamR (as after a
+// re-initialization under a moving robot arm): the fit of all MFs is pulled so far that no 3 MFs
+// agree with it; the consensus of MF triples finds the rigid pose of the four good ones and
+// re-projects the others onto it.
+TEST(FineSupervision, ConsensusFitRecoversFourMfsWrongAtOnce) {
+  test::SyntheticScene scene(5);
+  const StereoRig& rig = scene.rig();
+  const Mat3 F = rig.fundamental();
+  test::SceneFrame f0 = scene.render(test::SyntheticScene::poseAt(0));
+  test::SceneFrame f1 = scene.render(test::SyntheticScene::poseAt(3), 3);
+  StereoMeasurement m0 = measureStereo(rig, F, f0.mf_left, f0.mf_right, 2, TriangulationMethod::Linear);
+  // The model is the set-up's cloud, measured with a click-refinement error of a few tenths of a
+  // pixel (docs/estimator.md): its depth errors make every MF miss it slightly.
+  {
+    auto l0 = f0.mf_left, r0 = f0.mf_right;
+    for (size_t k = 0; k < l0.size(); ++k) {
+      l0[k] += Vec2(0.15 * std::sin(3.0 * k), 0.15 * std::cos(5.0 * k));
+      r0[k] += Vec2(0.15 * std::cos(2.0 * k), 0.15 * std::sin(7.0 * k));
+    }
+    m0 = measureStereo(rig, F, l0, r0, 2, TriangulationMethod::Linear);
+  }
+  auto ref = makeFineReference(m0.mf_3d, f0.left, f0.right, m0.mf_left, m0.mf_right);
+  ASSERT_TRUE(ref.ok());
+  auto left = f1.mf_left;
+  ASSERT_GE(left.size(), 10u);
+  const std::vector<std::pair<int, Vec2>> wrong = {{0, Vec2(-45, 6)}, {3, Vec2(39, 0)}, {4, Vec2(-48, -9)}, {7, Vec2(51, 3)}};
+  for (const auto& [k, d] : wrong) left[size_t(k)] += d;
+  // and two more in CamR (replenished where the arm hid them), 9 px off: 4 good MFs remain.
+  auto right = f1.mf_right;
+  right[1] += Vec2(27, -6);
+  right[5] += Vec2(-24, 12);
+  auto run = [&](bool consensus, std::vector<Vec2>& out_left, std::vector<Vec2>& out_right) {
+    StereoMeasurement m1 = measureStereo(rig, F, left, right, 2, TriangulationMethod::Linear);
+    MfSet set{m1.mf_left, m1.mf_right, m1.mf_3d, std::vector<bool>(left.size(), true)};
+    std::vector<SupervisionEvent> events;
+    TrackingOptions o;
+    o.fine.consensus_fit = consensus;
+    const FineOutcome out = superviseFine(rig, F, *ref, buildTopologyBuffers(f0.mf_left),
+                                          buildTopologyBuffers(f0.mf_right), f1.left, f1.right, o, set, events);
+    out_left = set.mf_left;
+    out_right = set.mf_right;
+    return out;
+  };
+  std::vector<Vec2> l, r;
+  const FineOutcome with = run(true, l, r);
+  EXPECT_EQ(with.path, "fit");
+  // Every MF ends on the fitted model: within the model's own error (its +-0.15 px set-up error
+  // becomes up to ~0.9 px at the frame-3 pose through the depth of the triangulated cloud).
+  for (size_t k = 0; k < l.size(); ++k) {
+    EXPECT_LT((l[k] - f1.mf_left[k]).norm(), 1.0) << "MF " << k;
+    EXPECT_LT((r[k] - f1.mf_right[k]).norm(), 1.0) << "MF " << k;
+  }
+  // Without the consensus the thesis path does not recover them.
+  const FineOutcome without = run(false, l, r);
+  double worst = 0.0;
+  for (size_t k = 0; k < l.size(); ++k) worst = std::max({worst, (l[k] - f1.mf_left[k]).norm(), (r[k] - f1.mf_right[k]).norm()});
+  // Printed, not asserted: on this synthetic scene the robust (Huber) refinement of the all-MF fit
+  // also recovers; on door-robot seed 1 it did not (2D RMSE 7.5 px without, 1.5 px with).
+  std::printf("without the consensus: path %s, worst MF %.2f px\n", without.path.c_str(), worst);
+}
+
 TEST(Vnc, FindsTheMfWindowInTheSearchNeighbourhood) {
   test::SyntheticScene scene(6);
   test::SceneFrame f = scene.render(test::SyntheticScene::poseAt(0));
