@@ -47,7 +47,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
                                                 local_epipolar_band, local_epipolar_band_px,
                                                 local_gate, gate, rigid_consensus,
                                                 consensus_inlier_px, consensus_min_inliers,
-                                                consensus_search_radius_px, consensus_robust_px,
+                                                consensus_search_radius_px, consensus_search_rounds,
+                                                consensus_robust_px,
                                                 consensus_final_inlier_px,
                                                 refinement_max_shift_px,
                                                 stereo_lk, refinement, sampson_iterations)

@@ -345,20 +345,24 @@ bool consensusRegistration(const InitializationData& init, const StereoRig& rig,
   const LocalSearchParams lp{.patch_px = o.local_patch_px, .radius_px = o.consensus_search_radius_px,
                              .min_score = o.local_min_zncc, .ambiguity = o.local_ambiguity_zncc,
                              .min_contrast = o.local_min_contrast_grey};
-  StereoMfMatches m2 = m;
-  for (int v = 0; v < 2; ++v) {
-    const bool lv = v == 0;
-    const cv::Mat& init_img = lv ? init.init_left : init.init_right;
-    const cv::Mat& cur = lv ? gl : gr;
-    const std::vector<Vec2>& init_px = lv ? init.mf_left : init.mf_right;
-    for (int i = 0; i < n; ++i) {
-      const Mat3 Hi = localMotionHomography(rig, lv, init.mf_3d, rc.motion, i, init_px[i]);
-      const LocalMatches lm = localSearch(init_img, cur, {init_px[i]}, Hi, lp);
-      if (lv) { m2.left[i] = lm.points[0]; m2.valid_left[i] = lm.valid[0]; }
-      else { m2.right[i] = lm.points[0]; m2.valid_right[i] = lm.valid[0]; }
+  // The first motion comes from matches of the coarse alignment and may be a few degrees off:
+  // search again around its predictions, re-fit, and repeat (the predictions converge).
+  for (int round = 0; round < std::max(1, o.consensus_search_rounds); ++round) {
+    StereoMfMatches m2 = m;
+    for (int v = 0; v < 2; ++v) {
+      const bool lv = v == 0;
+      const cv::Mat& init_img = lv ? init.init_left : init.init_right;
+      const cv::Mat& cur = lv ? gl : gr;
+      const std::vector<Vec2>& init_px = lv ? init.mf_left : init.mf_right;
+      for (int i = 0; i < n; ++i) {
+        const Mat3 Hi = localMotionHomography(rig, lv, init.mf_3d, rc.motion, i, init_px[i]);
+        const LocalMatches lm = localSearch(init_img, cur, {init_px[i]}, Hi, lp);
+        if (lv) { m2.left[i] = lm.points[0]; m2.valid_left[i] = lm.valid[0]; }
+        else { m2.right[i] = lm.points[0]; m2.valid_right[i] = lm.valid[0]; }
+      }
     }
-  }
-  if (RigidConsensus rc2 = fitRigidConsensus(rig, init.mf_3d, m2, cp); rc2.found) {
+    RigidConsensus rc2 = fitRigidConsensus(rig, init.mf_3d, m2, cp);
+    if (!rc2.found) break;
     rc = rc2;
     m = m2;
   }
@@ -463,11 +467,12 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
       // a match the refined motion does not reproduce is an occluder-biased one.
       StereoMfMatches fm{pl, pr, cp.matched_left, cp.matched_right};
       RigidTransform M = cp.motion;
-      for (int round = 0; round < 2; ++round) {
+      for (int round = 0; round < 4; ++round) {
         M = refineRigidMotion(rig, init.mf_3d, fm, M, 10, o.consensus_robust_px);
         std::vector<Vec2> ql, qr;
         projectMotion(rig, init.mf_3d, M, ql, qr);
         double worst = 0.0;
+        bool rejected = false;
         for (int v = 0; v < 2; ++v)
           for (int i = 0; i < n; ++i) {
             const bool used = v == 0 ? fm.valid_left[i] : fm.valid_right[i];
@@ -476,7 +481,8 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
             if (!used) { p = q; continue; }
             const double e = (p - q).norm();
             worst = std::max(worst, e);
-            if (round == 0 && e > o.consensus_final_inlier_px) {
+            if (e > o.consensus_final_inlier_px) {
+              rejected = true;
               std::ostringstream s;
               s << "refined match " << e << " px from the refined motion's projection; position from the motion";
               res.events.push_back({"consensus_rejected", v == 0 ? View::Left : View::Right, i, s.str()});
@@ -485,11 +491,12 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
               p = q;
             }
           }
-        if (round == 1) {
+        if (!rejected || round == 3) {
           std::ostringstream s;
           s << "refined motion: largest matched-MF residual " << worst << " px; rotation "
             << rotationAngle(M.R) * 180.0 / 3.14159265358979 << " deg";
           res.events.push_back({"rigid_motion", View::Left, -1, s.str()});
+          break;
         }
       }
     } else {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <Eigen/Geometry>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/geometry/rigid_motion.h"
@@ -132,6 +133,46 @@ RigidConsensus fitRigidConsensus(const StereoRig& rig, const Points3& X, const S
           best_m = *M;
         }
       }
+  // One view's matches alone (the other view occluded or mismatched): RANSAC PnP of the init
+  // MFs in that view (ideal pixels), scored like the triples on both views.
+  for (int v = 0; v < 2; ++v) {
+    const bool lv = v == 0;
+    const PinholeCamera& cam = lv ? rig.left : rig.right;
+    std::vector<cv::Point3d> obj;
+    std::vector<cv::Point2d> img;
+    for (int i = 0; i < n; ++i) {
+      if (!(lv ? m.valid_left[i] : m.valid_right[i])) continue;
+      const Vec3 x = X.col(i);
+      const Vec2 u = cam.undistort(lv ? m.left[i] : m.right[i]);
+      obj.emplace_back(x.x(), x.y(), x.z());
+      img.emplace_back(u.x(), u.y());
+    }
+    if (static_cast<int>(obj.size()) < std::max(4, p.min_inliers / 2)) continue;
+    cv::Mat K(3, 3, CV_64F), rvec, tvec;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) K.at<double>(r, c) = cam.K(r, c);
+    bool ok = false;
+    try {
+      ok = cv::solvePnPRansac(obj, img, K, cv::noArray(), rvec, tvec, false, p.pnp_iterations,
+                              static_cast<float>(p.inlier_px), 0.999, cv::noArray(), cv::SOLVEPNP_EPNP);
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok) continue;
+    cv::Mat Rcv;
+    cv::Rodrigues(rvec, Rcv);
+    RigidTransform P;  // init (CamR frame) -> current, in this view's frame
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) P.R(r, c) = Rcv.at<double>(r, c);
+      P.t(r) = tvec.at<double>(r);
+    }
+    const RigidTransform M = lv ? rig.right_to_left.inverse() * P : P;
+    const Score s = score(rig, X, m, M, p.inlier_px);
+    if (s.inliers > best.inliers || (s.inliers == best.inliers && s.cost < best.cost)) {
+      best = s;
+      best_m = M;
+    }
+  }
   if (best.inliers < p.min_inliers) return out;
   RigidTransform M = best_m;
   for (int r = 0; r < std::max(1, p.rounds); ++r) {

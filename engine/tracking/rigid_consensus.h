@@ -1,8 +1,10 @@
 #pragma once
 // Rigid consensus of re-initialization matches (issue 5, our addition to thesis 5.4.3.2): the
 // panel moves rigidly, and set-up stored each MF's 3D position, so the MF matches of BOTH views
-// must be the projections of one rigid motion of the init MFs. A RANSAC over MF triples (stereo
-// triangulation + Arun) finds the motion most matches agree with; a Gauss-Newton refinement of
+// must be the projections of one rigid motion of the init MFs. Hypotheses from every MF triple
+// matched in both views (stereo triangulation + Arun) and from each view's matches alone (RANSAC
+// PnP) are scored on both views; the motion most matches agree with wins, and a Gauss-Newton
+// refinement of
 // the reprojection error in both views polishes it. Matches that disagree are outliers (a
 // neighbouring corner, an occluder's edge); the motion predicts every MF, hidden or not, in both
 // views, and a plane-induced homography per view gives each MF's local appearance change.
@@ -23,6 +25,7 @@ struct RigidConsensusParams {
   int min_inliers = 8;        // (MF, view) matches supporting it: the triple's 6 plus 2 more
   int refine_iterations = 10; // Gauss-Newton steps per refinement
   int rounds = 2;             // inliers -> refine -> inliers ...
+  int pnp_iterations = 200;   // RANSAC PnP per view (one view's matches alone)
 };
 
 struct RigidConsensus {

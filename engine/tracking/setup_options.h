@@ -251,6 +251,9 @@ struct ReinitializationOptions {
   double consensus_inlier_px = 6.0;
   int consensus_min_inliers = 8;     // (MF, view) matches: the minimal triple's 6 and 2 more
   int consensus_search_radius_px = 6;  // the second local search: the inlier distance
+  // Rounds of (local search around the motion's predictions, re-fit): the first motion, from
+  // the coarse alignment's matches, can be several degrees off (an occluder pulled the alignment).
+  int consensus_search_rounds = 2;
   // After refinement the motion is re-fitted to the refined positions with Cauchy weights of this
   // scale (~2 px: the registration's error before refinement), and a matched MF farther than
   // consensus_final_inlier_px from the re-fitted motion's projection is replaced by it.

@@ -2,8 +2,8 @@
 // (issue 5): rendered by `panelmark sim` into a temporary folder (skipped when the binary has no
 // `sim` command). Only the frames needed are rendered: the panel reaches its init position at
 // frame 10 (t = 20 s at 0.5 Hz), so --frames 12.
-// Re-initialization on the simulator is NOT yet within tolerance for CamR (docs/estimator.md):
-// it runs only with PANELMARK_SIM_REINIT=1 (corners + centre) or PANELMARK_FULL_GRID=1.
+// Re-initialization over the arrival range: corners + centre by default, the whole grid with
+// PANELMARK_FULL_GRID=1; with some MFs hidden by an occluder.
 
 #include <cmath>
 #include <cstdio>
@@ -11,9 +11,12 @@
 #include <filesystem>
 #include <fstream>
 #include <sys/wait.h>
+#include <algorithm>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "db/store.h"
 #include "engine/dataset/dataset.h"
@@ -174,56 +177,86 @@ TEST_F(SimAcceptance, SetupCommandWritesThePanelTypeAndRejectsBadInput) {
   EXPECT_EQ(run("detectors --dataset " + dir + " --json " + (store.parent_path() / "det.json").string()), 0);
 }
 
-// Tolerance of the simulator re-init check against truth: the set-up's own offset from the
-// simulator's MF (the recess rim vs the intensity corner, see the set-up test's 1.5 px) is
-// inherited by every re-initialization, so truth is held to that same 1.5 px. The error against
-// the set-up MFs moved by the true motion is printed only: it carries the set-up's 3D error
-// (Z RMSE ~14 mm), which a 15-30 deg turn shows as 2-3 px in the images.
-constexpr double kReinitVsTruthPx = 1.5;
+// Tolerances of the simulator re-init check (issue 5: MF 2D error <= 0.6 px RMS over the arrival
+// grid). Re-initialization ends with the set-up's own corner refinement, whose bias on the
+// simulator's bevelled corners (~0.5 px, docs/simulator.md) is inherited: at theta_Y = 0, dz = 0
+// (no motion at all) the re-init error IS the set-up's. So each view is held to 0.6 px RMS or,
+// where the set-up itself is worse than 0.5 px against truth, to the set-up's own error plus
+// 0.15 px (what a registration may add: the ZNCC match is refined to the current image's corner).
+// Before refinement the registration must bring every MF within the refinement's reach
+// (ReinitializationOptions::refinement_max_shift_px, 3.5 px) and within 2 px RMS.
+constexpr double kReinitAcceptancePx = 0.6;
+constexpr double kReinitOverSetupPx = 0.15;
+constexpr double kRegistrationRmsPx = 2.0;
+
+struct Arrival {
+  std::optional<Dataset> ds;
+  std::optional<Truth> truth;
+  std::optional<InitializationData> init;
+  Rms setup_left, setup_right;
+};
+
+Arrival arrival(double yaw, double dz_cm, const std::string& name) {
+  char sets[128];
+  std::snprintf(sets, sizeof sets, "--set panel.yaw_deg=%g --set panel.offset_z_cm=%g", yaw, dz_cm);
+  Arrival a;
+  const std::string dir = render(name, sets, 11);
+  if (dir.empty()) return a;
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  if (!ds || !truth) return a;
+  auto init = setupFrom(*ds);
+  if (!init) return a;
+  a.setup_left = err(init->mf_left, truth->init.mf_left);
+  a.setup_right = err(init->mf_right, truth->init.mf_right);
+  a.ds = std::move(*ds);
+  a.truth = std::move(*truth);
+  a.init = std::move(*init);
+  return a;
+}
 
 void reinitAt(double yaw, double dz_cm, double* worst) {
   char name[64];
   std::snprintf(name, sizeof name, "yaw%+.0f_dz%+.0f", yaw, dz_cm);
-  char sets[128];
-  std::snprintf(sets, sizeof sets, "--set panel.yaw_deg=%g --set panel.offset_z_cm=%g", yaw, dz_cm);
-  const std::string dir = render(name, sets, 11);
-  ASSERT_FALSE(dir.empty()) << name;
-  auto ds = openDataset(dir);
-  ASSERT_TRUE(ds.ok()) << ds.message();
-  auto truth = openTruth(dir);
-  ASSERT_TRUE(truth.ok()) << truth.message();
-  auto init = setupFrom(*ds);
-  ASSERT_TRUE(init.ok()) << init.message();
+  Arrival a = arrival(yaw, dz_cm, name);
+  ASSERT_TRUE(a.init.has_value()) << name << ": render, dataset or set-up failed";
+  const Dataset& ds = *a.ds;
+  const InitializationData& init = *a.init;
   // Re-initialize at the frame where the conveyor is at the init position (frame 10) and
   // measure the error both against truth and against the init MFs mapped by truth's motion
   // (the latter cancels the set-up's own offset from truth).
   const int k = 10;
-  auto l = ds->loadFrame(k, View::Left), r = ds->loadFrame(k, View::Right);
+  auto l = ds.loadFrame(k, View::Left), r = ds.loadFrame(k, View::Right);
   ASSERT_TRUE(l.ok() && r.ok());
   // PANELMARK_REINIT_BASELINE=1: the pipeline without the per-MF local search (LK from the
-  // warped init frame), for the before/after grid of docs/estimator.md.
+  // warped init frame); PANELMARK_REINIT_GATE=1: the per-view gate instead of the rigid
+  // consensus and the whole-region search instead of the per-MF vote (the previous default).
   ReinitializationOptions opt;
   if (std::getenv("PANELMARK_REINIT_BASELINE")) opt.local_search = false;
   if (std::getenv("PANELMARK_REINIT_EPIPOLAR_BAND")) opt.local_epipolar_band = true;
-  auto re = reinitialize(*init, ds->sspme, *l, *r, opt);
+  if (std::getenv("PANELMARK_REINIT_GATE")) opt.rigid_consensus = opt.vote_search = false;
+  auto re = reinitialize(init, ds.sspme, *l, *r, opt);
   ASSERT_TRUE(re.ok()) << name << ": " << re.message();
-  const auto& tf = truth->frames[k];
+  const auto& tf = a.truth->frames[k];
   const Rms el = err(re->mf_left, tf.pose.mf_left), er = err(re->mf_right, tf.pose.mf_right);
+  const Rms gl = err(re->registered_left, tf.pose.mf_left), gr = err(re->registered_right, tf.pose.mf_right);
   // Where the set-up's MFs go under the true init -> frame motion (their own 3D, exact motion).
   std::vector<Vec2> pl, pr;
-  for (int i = 0; i < init->mfCount(); ++i) {
-    const Vec3 X = tf.from_init.apply(init->mf_3d.col(i));
-    pl.push_back(ds->sspme.left.project(ds->sspme.right_to_left.apply(X)));
-    pr.push_back(ds->sspme.right.project(X));
+  for (int i = 0; i < init.mfCount(); ++i) {
+    const Vec3 X = tf.from_init.apply(init.mf_3d.col(i));
+    pl.push_back(ds.sspme.left.project(ds.sspme.right_to_left.apply(X)));
+    pr.push_back(ds.sspme.right.project(X));
   }
   const Rms cl = err(re->mf_left, pl), cr = err(re->mf_right, pr);
-  std::printf("sim re-init %-14s: vs truth CamL %.3f (max %.3f) CamR %.3f (max %.3f) px RMS; "
-              "vs moved set-up MFs CamL %.3f CamR %.3f\n",
-              name, el.rms, el.max, er.rms, er.max, cl.rms, cr.rms);
+  std::printf("sim re-init %-14s: vs truth CamL %.3f (max %.3f) CamR %.3f (max %.3f) px RMS; set-up CamL "
+              "%.3f CamR %.3f; registration CamL %.2f (max %.2f) CamR %.2f (max %.2f); vs moved set-up MFs "
+              "CamL %.3f CamR %.3f\n",
+              name, el.rms, el.max, er.rms, er.max, a.setup_left.rms, a.setup_right.rms, gl.rms, gl.max,
+              gr.rms, gr.max, cl.rms, cr.rms);
   if (std::getenv("PANELMARK_REINIT_VERBOSE")) {
-    for (int i = 0; i < init->mfCount(); ++i) {
-      const Vec2 hl = (re->homography_left * init->mf_left[i].homogeneous()).hnormalized();
-      const Vec2 hr = (re->homography_right * init->mf_right[i].homogeneous()).hnormalized();
+    for (int i = 0; i < init.mfCount(); ++i) {
+      const Vec2 hl = (re->homography_left * init.mf_left[i].homogeneous()).hnormalized();
+      const Vec2 hr = (re->homography_right * init.mf_right[i].homogeneous()).hnormalized();
       std::printf("   MF %d  L: H %5.2f reg %5.2f fin %5.2f   R: H %5.2f reg %5.2f fin %5.2f\n", i,
                   (hl - tf.pose.mf_left[i]).norm(), (re->registered_left[i] - tf.pose.mf_left[i]).norm(),
                   (re->mf_left[i] - tf.pose.mf_left[i]).norm(), (hr - tf.pose.mf_right[i]).norm(),
@@ -234,16 +267,21 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
       std::printf("   event %s %s MF %d %s\n", e.kind.c_str(), viewName(e.view), e.mf, e.detail.c_str());
   }
   *worst = std::max({*worst, el.rms, er.rms});
-  EXPECT_LE(el.rms, kReinitVsTruthPx) << name << " CamL vs truth";
-  EXPECT_LE(er.rms, kReinitVsTruthPx) << name << " CamR vs truth";
+  const double tl = std::max(kReinitAcceptancePx, a.setup_left.rms + kReinitOverSetupPx);
+  const double tr = std::max(kReinitAcceptancePx, a.setup_right.rms + kReinitOverSetupPx);
+  EXPECT_LE(el.rms, tl) << name << " CamL vs truth";
+  EXPECT_LE(er.rms, tr) << name << " CamR vs truth";
+  EXPECT_LE(gl.rms, kRegistrationRmsPx) << name << " CamL registration";
+  EXPECT_LE(gr.rms, kRegistrationRmsPx) << name << " CamR registration";
+  EXPECT_LE(gl.max, opt.refinement_max_shift_px) << name << " CamL registration";
+  EXPECT_LE(gr.max, opt.refinement_max_shift_px) << name << " CamR registration";
+  for (int i = 0; i < init.mfCount(); ++i)
+    EXPECT_FALSE(re->predicted_left[i] || re->predicted_right[i]) << name << ": MF " << i << " is fully visible";
 }
 
-// PANELMARK_SIM_REINIT=1: the four corners of the arrival range and its centre (5 small
-// datasets); PANELMARK_FULL_GRID=1: the whole theta_Y x dz grid (15 datasets, a few minutes).
-// Not in the default run: CamR is not yet within kReinitVsTruthPx (docs/estimator.md).
+// Default: the four corners of the arrival range and its centre (5 small datasets, ~1 min with
+// the renders); PANELMARK_FULL_GRID=1: the whole theta_Y x dz grid (15 datasets, a few minutes).
 TEST_F(SimAcceptance, ReinitializationOverTheArrivalRange) {
-  if (!std::getenv("PANELMARK_SIM_REINIT") && !std::getenv("PANELMARK_FULL_GRID"))
-    GTEST_SKIP() << "known gap: set PANELMARK_SIM_REINIT=1 to run (docs/estimator.md)";
   double worst = 0.0;
   // PANELMARK_REINIT_ONLY="yaw,dz" (diagnostics): that one arrival only.
   if (const char* only = std::getenv("PANELMARK_REINIT_ONLY")) {
@@ -259,6 +297,69 @@ TEST_F(SimAcceptance, ReinitializationOverTheArrivalRange) {
       reinitAt(yaw, dz, &worst);
   }
   std::printf("sim re-init worst RMS vs truth: %.3f px\n", worst);
+}
+
+// An occluder over part of the panel (door-robot's arm: dark, with bright edges, over several
+// MFs, a different set in each view): the visible MFs must still be found, the covered ones
+// placed from them (flagged "predicted") within the issue's 4 px for hidden MFs, and no
+// occluder edge may be taken for an MF.
+TEST_F(SimAcceptance, ReinitializationWithMfsHidden) {
+  Arrival a = arrival(15.0, 0.0, "yaw+15_dz+0");
+  ASSERT_TRUE(a.init.has_value()) << "render, dataset or set-up failed";
+  const InitializationData& init = *a.init;
+  const int k = 10;
+  auto l = a.ds->loadFrame(k, View::Left), r = a.ds->loadFrame(k, View::Right);
+  ASSERT_TRUE(l.ok() && r.ok());
+  const auto& tf = a.truth->frames[k];
+  const int n = init.mfCount();
+  ASSERT_GE(n, 8);
+  // Hide MFs {0, 1, 2} in CamL and {2, 3} in CamR behind a bar 40 px wide around each MF.
+  const std::vector<int> hide_l{0, 1, 2}, hide_r{2, 3};
+  auto occlude = [](cv::Mat img, const std::vector<Vec2>& mfs, const std::vector<int>& which) {
+    img = img.clone();
+    for (int i : which) {
+      const cv::Point c(static_cast<int>(mfs[i].x()), static_cast<int>(mfs[i].y()));
+      const cv::Rect box(c.x - 20, c.y - 20, 40, 40);
+      img(box & cv::Rect(0, 0, img.cols, img.rows)).setTo(40);
+      cv::rectangle(img, box, cv::Scalar(200), 2);  // bright, corner-rich rim
+      cv::line(img, c + cv::Point(-20, 6), c + cv::Point(20, 6), cv::Scalar(180), 2);
+    }
+    return img;
+  };
+  const cv::Mat left = occlude(*l, tf.pose.mf_left, hide_l), right = occlude(*r, tf.pose.mf_right, hide_r);
+  auto re = reinitialize(init, a.ds->sspme, left, right);
+  ASSERT_TRUE(re.ok()) << re.message();
+  if (std::getenv("PANELMARK_REINIT_VERBOSE"))
+    for (const auto& e : re->events)
+      std::printf("   event %s %s MF %d %s\n", e.kind.c_str(), viewName(e.view), e.mf, e.detail.c_str());
+  const ReinitializationOptions opt;
+  auto hidden = [](const std::vector<int>& v, int i) { return std::find(v.begin(), v.end(), i) != v.end(); };
+  for (int v = 0; v < 2; ++v) {
+    const auto& got = v == 0 ? re->mf_left : re->mf_right;
+    const auto& want = v == 0 ? tf.pose.mf_left : tf.pose.mf_right;
+    const auto& pred = v == 0 ? re->predicted_left : re->predicted_right;
+    const auto& hide = v == 0 ? hide_l : hide_r;
+    const Rms setup = v == 0 ? a.setup_left : a.setup_right;
+    std::vector<Vec2> vis_got, vis_want;
+    for (int i = 0; i < n; ++i) {
+      const double e = (got[i] - want[i]).norm();
+      std::printf("  occluded re-init %s MF %d: %s %.2f px%s\n", v == 0 ? "CamL" : "CamR", i,
+                  hidden(hide, i) ? "hidden " : "visible", e, pred[i] ? " (predicted)" : "");
+      if (hidden(hide, i)) {
+        EXPECT_TRUE(pred[i]) << "MF " << i << " is hidden in view " << v;
+        EXPECT_LE(e, 4.0) << "hidden MF " << i << " view " << v;  // issue 5: hidden MFs <= 4 px
+      } else {
+        vis_got.push_back(got[i]);
+        vis_want.push_back(want[i]);
+        // A visible MF may be predicted only if its match was rejected; it stays near truth.
+        EXPECT_LE(e, opt.refinement_max_shift_px) << "visible MF " << i << " view " << v;
+      }
+    }
+    const Rms ev = err(vis_got, vis_want);
+    std::printf("occluded re-init %s: visible MFs %.3f px RMS (max %.3f), set-up %.3f\n", v == 0 ? "CamL" : "CamR",
+                ev.rms, ev.max, setup.rms);
+    EXPECT_LE(ev.rms, std::max(kReinitAcceptancePx, setup.rms + kReinitOverSetupPx));
+  }
 }
 
 }  // namespace
