@@ -16,6 +16,23 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string sizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
+// The frame LK sees (TrackingLkOptions::normalize_window_px): locally gain/offset-normalized.
+cv::Mat lkImage(const cv::Mat& grey, const TrackingLkOptions& o) {
+  if (o.normalize_window_px <= 1) return grey;
+  cv::Mat f, mean, sq, var;
+  grey.convertTo(f, CV_32F);
+  const cv::Size w(o.normalize_window_px, o.normalize_window_px);
+  cv::boxFilter(f, mean, CV_32F, w, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
+  cv::boxFilter(f.mul(f), sq, CV_32F, w, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
+  var = sq - mean.mul(mean);
+  cv::Mat sd;
+  cv::sqrt(cv::max(var, o.normalize_floor_grey * o.normalize_floor_grey), sd);
+  cv::Mat out;
+  cv::Mat z = (f - mean) / sd;
+  z.convertTo(out, CV_8U, o.normalize_scale, 128.0);
+  return out;
+}
+
 }  // namespace
 
 int TrackedFrame::lostCount() const {
@@ -96,8 +113,9 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
   c.start_cloud_ = set.mf_3d;
   c.topology_[0] = buildTopologyBuffers(set.mf_left);
   c.topology_[1] = buildTopologyBuffers(set.mf_right);
-  c.pyramid_[0] = buildFramePyramid(*left, options.lk);
-  c.pyramid_[1] = buildFramePyramid(*right, options.lk);
+  const TrackingLkOptions& lk = options.lk;
+  c.pyramid_[0] = buildFramePyramid(options.supervision ? lkImage(*left, lk) : *left, lk);
+  c.pyramid_[1] = buildFramePyramid(options.supervision ? lkImage(*right, lk) : *right, lk);
   return c;
 }
 
@@ -107,7 +125,9 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
   auto right = checkFrame(right_in, rig_.right, "right");
   if (!right) return right.error();
   const size_t n = last_.mf_left.size();
-  FramePyramid cur[2] = {buildFramePyramid(*left, options_.lk), buildFramePyramid(*right, options_.lk)};
+  const TrackingLkOptions& lko = options_.lk;
+  FramePyramid cur[2] = {buildFramePyramid(options_.supervision ? lkImage(*left, lko) : *left, lko),
+                         buildFramePyramid(options_.supervision ? lkImage(*right, lko) : *right, lko)};
   const std::vector<Vec2>* prev[2] = {&last_.mf_left, &last_.mf_right};
 
   // Where the previous inter-frame motion puts the MFs now (LK start and coarse fallback).

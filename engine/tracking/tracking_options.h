@@ -21,6 +21,21 @@ struct TrackingLkOptions {
   // Go beyond the thesis: start LK at the position predicted by the previous inter-frame motion
   // (supervised mode only). Keeps LK's search short at low frame rates.
   bool predict_from_previous_motion = true;
+  // Our addition: LK runs on gain/offset-normalized frames, (I - mean) / max(std, floor) over a
+  // normalize_window_px square, re-centred on grey 128 at normalize_scale grey levels per std.
+  // LK's brightness-constancy assumption breaks under a global dimming or a local lamp (door-
+  // light: MFs drifted 0.4-1 px per frame into a 10 px error while the rigid fit followed them);
+  // a change of gain and offset that is smooth over the window cancels in the normalized image.
+  // Suggested window: the 21-px MF patch of 4.2.4 (3x LK's 7x7 window); the floor keeps flat,
+  // noisy skin from being amplified (4x the sigma-2 noise). OFF by default (0 = raw intensities,
+  // the thesis): with 21 px, seed 1, door-light goes from 3.4/10.3 to 0.58/1.27 px (2D RMSE/max)
+  // and door-all from 9.8/16.3 to 0.74/1.69 px, the other scenarios within 0.1 px, but the
+  // synthetic occluder test (test_tracking_controller) then leaves a ~2 px CamR bias after the
+  // occluder has passed (3D Z RMSE 14.6 mm > 10 mm): the occluder's edge changes the window's
+  // mean and std 10 px before it reaches the LK window. Not understood further yet.
+  int normalize_window_px = 0;
+  double normalize_floor_grey = 8.0;
+  double normalize_scale = 32.0;   // +-4 std fit in 8 bits
 };
 
 // Coarse-level supervision, thesis 5.4.1 (Fig. 5.3).

@@ -56,7 +56,10 @@ Fields<TrackingLkOptions> lkFields() {
       .add("residual_gate", &TrackingLkOptions::residual_gate)
       .add("max_iterations", &TrackingLkOptions::max_iterations)
       .add("epsilon_px", &TrackingLkOptions::epsilon_px)
-      .add("predict_from_previous_motion", &TrackingLkOptions::predict_from_previous_motion);
+      .add("predict_from_previous_motion", &TrackingLkOptions::predict_from_previous_motion)
+      .add("normalize_window_px", &TrackingLkOptions::normalize_window_px)
+      .add("normalize_floor_grey", &TrackingLkOptions::normalize_floor_grey)
+      .add("normalize_scale", &TrackingLkOptions::normalize_scale);
   return f;
 }
 Fields<CoarseSupervisionOptions> coarseFields() {
