@@ -17,7 +17,8 @@ namespace pm {
 struct CornerEdgeOptions {
   // Off by default: the bias goes (door 0.52 -> 0.25 px mean noise-free), but what remains is a
   // random error independent per view (~0.3 px at sigma 2 noise), which does not cancel in the
-  // disparity as cornerSubPix's common bias does; door-clean seed 2 Z got worse (docs/estimator.md).
+  // disparity as cornerSubPix's common bias does (door-clean seed 1 tracked Z 4.6 -> 13 mm; see
+  // shareEdgeCorrection in mf_refinement.h), and the fender gets slightly worse (docs/estimator.md).
   bool enabled = false;
   // Edgels are taken in an annulus around the current estimate. Outer radius: as long as the
   // arms allow, since the lines are extrapolated to the vertex (their noise there grows with
