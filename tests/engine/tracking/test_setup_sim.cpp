@@ -183,8 +183,8 @@ TEST_F(SimAcceptance, SetupCommandWritesThePanelTypeAndRejectsBadInput) {
 // (no motion at all) the re-init error IS the set-up's. So each view is held to 0.6 px RMS or,
 // where the set-up itself is worse than 0.5 px against truth, to the set-up's own error plus
 // 0.15 px (what a registration may add: the ZNCC match is refined to the current image's corner).
-// Before refinement the registration must bring every MF within the refinement's reach
-// (ReinitializationOptions::refinement_max_shift_px, 3.5 px) and within 2 px RMS.
+// Before refinement the registration must bring every MF within the refinement's reach (its
+// 9x9 window: 4.5 px) and within 2 px RMS.
 constexpr double kReinitAcceptancePx = 0.6;
 constexpr double kReinitOverSetupPx = 0.15;
 constexpr double kRegistrationRmsPx = 2.0;
@@ -273,8 +273,8 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
   EXPECT_LE(er.rms, tr) << name << " CamR vs truth";
   EXPECT_LE(gl.rms, kRegistrationRmsPx) << name << " CamL registration";
   EXPECT_LE(gr.rms, kRegistrationRmsPx) << name << " CamR registration";
-  EXPECT_LE(gl.max, opt.refinement_max_shift_px) << name << " CamL registration";
-  EXPECT_LE(gr.max, opt.refinement_max_shift_px) << name << " CamR registration";
+  EXPECT_LE(gl.max, opt.refinement.window_px / 2.0) << name << " CamL registration";
+  EXPECT_LE(gr.max, opt.refinement.window_px / 2.0) << name << " CamR registration";
   for (int i = 0; i < init.mfCount(); ++i)
     EXPECT_FALSE(re->predicted_left[i] || re->predicted_right[i]) << name << ": MF " << i << " is fully visible";
 }
