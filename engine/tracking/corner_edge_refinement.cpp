@@ -317,6 +317,10 @@ CornerEdgeResult refineCornerByEdges(const cv::Mat& grey, const Vec2& start, con
   CornerEdgeResult r;
   r.point = start;
   if (!o.enabled) return r;
+  if (grey.type() != CV_8UC1 || !start.allFinite()) {
+    r.status = CornerEdgeStatus::OutsideImage;
+    return r;
+  }
   const int half = static_cast<int>(std::ceil(o.outer_radius_px + o.max_shift_px)) + 3;
   const double min_sin = std::sin(o.min_angle_deg * kPi / 180.0);
   Vec2 c = start;

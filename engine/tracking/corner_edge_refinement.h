@@ -15,7 +15,7 @@ namespace pm {
 enum class CornerEdgeStatus {
   Refined,       // the intersection replaced the start point
   Disabled,      // options.enabled is false
-  OutsideImage,  // the annulus does not fit in the image
+  OutsideImage,  // the annulus does not fit in the image (or no CV_8UC1 image, no finite start)
   FewEdgels,     // fewer than min_edgels strong edgels: no straight edge
   NoSecondLine,  // one straight edge only (or none) passes near the start point
   NearParallel,  // a second line exists but below min_angle_deg

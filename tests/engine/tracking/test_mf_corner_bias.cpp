@@ -194,6 +194,10 @@ TEST(CornerEdgeRefinement, KeepsTheStartPointWithoutTwoStraightEdges) {
   off.enabled = false;
   EXPECT_EQ(refineCornerByEdges(hole, Vec2(32, 32), off).status, CornerEdgeStatus::Disabled);
   EXPECT_EQ(refineCornerByEdges(hole, Vec2(2, 2), o).status, CornerEdgeStatus::OutsideImage);
+  cv::Mat as_float;
+  hole.convertTo(as_float, CV_32F);
+  EXPECT_EQ(refineCornerByEdges(as_float, Vec2(32, 32), o).status, CornerEdgeStatus::OutsideImage);
+  EXPECT_EQ(refineCornerByEdges(hole, Vec2(std::nan(""), 32), o).status, CornerEdgeStatus::OutsideImage);
 }
 
 // The option is a panel type setting like the other refinement fields; off by default
