@@ -235,6 +235,9 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
   if (std::getenv("PANELMARK_REINIT_BASELINE")) opt.local_search = false;
   if (std::getenv("PANELMARK_REINIT_EPIPOLAR_BAND")) opt.local_epipolar_band = true;
   if (std::getenv("PANELMARK_REINIT_GATE")) opt.rigid_consensus = opt.vote_search = false;
+  // PANELMARK_REINIT_EDGES=1: the re-initialization's corner refinement with the (off by
+  // default) edge-intersection correction, to see the registration without cornerSubPix's bias.
+  if (std::getenv("PANELMARK_REINIT_EDGES")) opt.refinement.edge_intersection.enabled = true;
   auto re = reinitialize(init, ds.sspme, *l, *r, opt);
   ASSERT_TRUE(re.ok()) << name << ": " << re.message();
   const auto& tf = a.truth->frames[k];
