@@ -31,7 +31,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo
                                                 sampson_iterations, stereo_restore_epipolar_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similarity_min,
                                                 arrival_camera, required_mfs,
-                                                localization_tolerance_px, max_similarity_threshold)
+                                                localization_tolerance_px, max_similarity_threshold,
+                                                arrival_rule, arrival_search_px, arrival_hysteresis_px,
+                                                arrival_min_zncc, arrival_min_matched_fraction)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registration_lk,
                                                 coarse_alignment, alignment_inlier_px,
                                                 alignment_min_inliers, alignment_iterations,

@@ -304,11 +304,13 @@ TEST(InitializationFolder, RoundTripsAndReplacesAtomically) {
 
 TEST(PanelTypeConfig, OverridesGivenKeysAndRejectsUnknownOnes) {
   auto c = panelTypeConfigFromJson(R"({"setup": {"stereo_lk": {"residual_max": 500}},
-                                       "detection": {"arrival_camera": "right"}})");
+                                       "detection": {"arrival_camera": "right", "arrival_search_px": 20}})");
   ASSERT_TRUE(c.ok()) << c.message();
   EXPECT_DOUBLE_EQ(c->setup.stereo_lk.residual_max, 500.0);
   EXPECT_EQ(c->setup.stereo_lk.pyramid_levels, 7);  // untouched default
   EXPECT_EQ(c->detection.arrival_camera, View::Right);
+  EXPECT_EQ(c->detection.arrival_search_px, 20);
+  EXPECT_TRUE(c->detection.arrival_rule);  // untouched default
   auto round = panelTypeConfigFromJson(panelTypeConfigToJson(*c));
   ASSERT_TRUE(round.ok());
   EXPECT_DOUBLE_EQ(round->setup.stereo_lk.residual_max, 500.0);
