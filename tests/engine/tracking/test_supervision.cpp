@@ -166,67 +166,59 @@ TEST(FineSupervision, CardinalityAndCollinearityTest) {
   EXPECT_FALSE(passesCardinalityAndCollinearity(L, {0, 1, 2}, o));
 }
 
-// End to end on a rendered frame: one MF pushed 3 px off in CamL is re-projected back onto the
-// rigid model by the fit on the others.
-TEST(FineSupervision, ReprojectsADriftedMfOntoTheFittedModel) {
-  test::SyntheticScene scene(5);
-  const StereoRig& rig = scene.rig();
-  const Mat3 F = rig.fundamental();
+// Two rendered frames of the synthetic scene, the reference from the first, and the second's
+// MFs with MF 6 pushed off in CamL by `push`, supervised with `o`.
+struct DriftedMfCase {
+  test::SyntheticScene scene{5};
   test::SceneFrame f0 = scene.render(test::SyntheticScene::poseAt(0));
   test::SceneFrame f1 = scene.render(test::SyntheticScene::poseAt(3), 3);
-  StereoMeasurement m0 = measureStereo(rig, F, f0.mf_left, f0.mf_right, 2, TriangulationMethod::Linear);
-  auto ref = makeFineReference(m0.mf_3d, f0.left, f0.right, m0.mf_left, m0.mf_right);
-  ASSERT_TRUE(ref.ok());
   MfSet set;
-  auto left = f1.mf_left;
-  left[6] += Vec2(1.0, 0);  // 1 px of disparity: ~19 mm of depth
-  StereoMeasurement m1 = measureStereo(rig, F, left, f1.mf_right, 2, TriangulationMethod::Linear);
-  set.mf_left = m1.mf_left;
-  set.mf_right = m1.mf_right;
-  set.mf_3d = m1.mf_3d;
   std::vector<SupervisionEvent> events;
+  FineOutcome run(const Vec2& push, const TrackingOptions& o) {
+    const StereoRig& rig = scene.rig();
+    const Mat3 F = rig.fundamental();
+    StereoMeasurement m0 = measureStereo(rig, F, f0.mf_left, f0.mf_right, 2, TriangulationMethod::Linear);
+    auto ref = makeFineReference(m0.mf_3d, f0.left, f0.right, m0.mf_left, m0.mf_right);
+    EXPECT_TRUE(ref.ok());
+    auto left = f1.mf_left;
+    left[6] += push;
+    StereoMeasurement m1 = measureStereo(rig, F, left, f1.mf_right, 2, TriangulationMethod::Linear);
+    set = MfSet{m1.mf_left, m1.mf_right, m1.mf_3d, {}};
+    return superviseFine(rig, F, *ref, buildTopologyBuffers(f0.mf_left), buildTopologyBuffers(f0.mf_right),
+                         f1.left, f1.right, o, set, events);
+  }
+};
+
+// End to end on a rendered frame: one MF pushed 1 px off in CamL is re-projected back onto the
+// rigid model by the fit on the others.
+TEST(FineSupervision, ReprojectsADriftedMfOntoTheFittedModel) {
+  DriftedMfCase c;
   TrackingOptions o;
   o.fine.reproject_all = false;  // the thesis rule: only the drifted MF moves
   o.fine.image_space_fit = false;  // and eq. 5.7 in S_N decides which
-  const FineOutcome out = superviseFine(rig, F, *ref, buildTopologyBuffers(f0.mf_left),
-                                        buildTopologyBuffers(f0.mf_right), f1.left, f1.right, o,
-                                        set, events);
+  const FineOutcome out = c.run(Vec2(1.0, 0), o);  // 1 px of disparity: ~19 mm of depth
   EXPECT_EQ(out.path, "fit") << out.residual[6];
   EXPECT_TRUE(out.drifted[6]);
-  EXPECT_LT((set.mf_left[6] - f1.mf_left[6]).norm(), 0.3);
-  EXPECT_LT((set.mf_right[6] - f1.mf_right[6]).norm(), 0.3);
+  EXPECT_LT((c.set.mf_left[6] - c.f1.mf_left[6]).norm(), 0.3);
+  EXPECT_LT((c.set.mf_right[6] - c.f1.mf_right[6]).norm(), 0.3);
   bool reprojected = false;
-  for (const auto& e : events) reprojected |= e.kind == "fine_reprojected" && e.mf == 6;
+  for (const auto& e : c.events) reprojected |= e.kind == "fine_reprojected" && e.mf == 6;
   EXPECT_TRUE(reprojected);
 }
 
-// The image-space drift test (our default): an MF tracked 2 px off in CamL is the only one the
+// The image-space drift test (our default): an MF tracked 2.5 px off in CamL is the only one the
 // fitted model misses by more than image_drift_px; the model puts it back, and the pose
 // refined on the re-projection error puts the others within LK's noise of where they are.
 TEST(FineSupervision, ImageSpaceFitFlagsOnlyTheDriftedMfAndReprojectsIt) {
-  test::SyntheticScene scene(5);
-  const StereoRig& rig = scene.rig();
-  const Mat3 F = rig.fundamental();
-  test::SceneFrame f0 = scene.render(test::SyntheticScene::poseAt(0));
-  test::SceneFrame f1 = scene.render(test::SyntheticScene::poseAt(3), 3);
-  StereoMeasurement m0 = measureStereo(rig, F, f0.mf_left, f0.mf_right, 2, TriangulationMethod::Linear);
-  auto ref = makeFineReference(m0.mf_3d, f0.left, f0.right, m0.mf_left, m0.mf_right);
-  ASSERT_TRUE(ref.ok());
-  auto left = f1.mf_left;
-  left[6] += Vec2(2.0, -1.5);
-  StereoMeasurement m1 = measureStereo(rig, F, left, f1.mf_right, 2, TriangulationMethod::Linear);
-  MfSet set{m1.mf_left, m1.mf_right, m1.mf_3d, {}};
-  std::vector<SupervisionEvent> events;
+  DriftedMfCase c;
   TrackingOptions o;
   ASSERT_TRUE(o.fine.image_space_fit);
-  const FineOutcome out = superviseFine(rig, F, *ref, buildTopologyBuffers(f0.mf_left),
-                                        buildTopologyBuffers(f0.mf_right), f1.left, f1.right, o,
-                                        set, events);
+  const FineOutcome out = c.run(Vec2(2.0, -1.5), o);
   EXPECT_EQ(out.path, "fit");
   for (size_t k = 0; k < out.drifted.size(); ++k) {
     EXPECT_EQ(out.drifted[k], k == 6) << "MF " << k << " residual " << out.residual[k] << " px";
-    EXPECT_LT((set.mf_left[k] - f1.mf_left[k]).norm(), 0.3) << "MF " << k;
-    EXPECT_LT((set.mf_right[k] - f1.mf_right[k]).norm(), 0.3) << "MF " << k;
+    EXPECT_LT((c.set.mf_left[k] - c.f1.mf_left[k]).norm(), 0.3) << "MF " << k;
+    EXPECT_LT((c.set.mf_right[k] - c.f1.mf_right[k]).norm(), 0.3) << "MF " << k;
   }
 }
 
