@@ -18,45 +18,20 @@
 #include "engine/dataset/truth.h"
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/setup_controller.h"
+#include "tests/engine/tracking/sim_test_support.h"
 
 namespace pm {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string panelmark() {
-  const char* bin = std::getenv("PANELMARK_BIN");
-  return (bin ? std::string(bin) : std::string("build/bin")) + "/panelmark";
-}
+std::string panelmark() { return test::panelmarkBinary(); }
 
-// PANELMARK_SIM_DIR (opt-in) keeps and reuses renders; re-render after a simulator change.
 std::string render(const std::string& scenario, int frames) {
-  const char* keep = std::getenv("PANELMARK_SIM_DIR");
-  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_detect_sim_" + std::to_string(::getpid()))) /
-                       (scenario + "_f" + std::to_string(frames));
-  if (fs::exists(dir / "station.json")) return dir.string();
-  fs::create_directories(dir.parent_path());
-  const std::string cmd = panelmark() + " sim --scenario " + scenario + " --quiet --frames " +
-                          std::to_string(frames) + " --out " + dir.string() + " > /dev/null 2>&1";
-  if (std::system(cmd.c_str()) != 0) return {};
-  return dir.string();
+  return test::renderSim("pm_detect_sim", scenario, scenario, "", frames);
 }
 
-Expected<InitializationData> setupFrom(const Dataset& ds) {
-  SetupInput in;
-  in.panel_type = ds.station.panel_type;
-  in.clicks = ds.init_clicks.points;
-  auto il = ds.loadInitFrame(0, View::Left), ir = ds.loadInitFrame(0, View::Right);
-  auto bl = ds.loadBackground(0, View::Left), br = ds.loadBackground(0, View::Right);
-  if (!il || !ir || !bl || !br) return makeError("dataset frames missing");
-  in.init_left = *il;
-  in.init_right = *ir;
-  in.background_left = *bl;
-  in.background_right = *br;
-  auto r = runSetup(in, ds.sspme);
-  if (!r) return r.error();
-  return r->data;
-}
+Expected<InitializationData> setupFrom(const Dataset& ds) { return test::setupFromDataset(ds); }
 
 // Worst MF distance from its init position over both views, per frame (truth).
 double worstDistance(const TruthFrame& f, const Truth& truth) {

@@ -25,33 +25,18 @@
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
+#include "tests/engine/tracking/sim_test_support.h"
 
 namespace pm {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string panelmark() {
-  const char* bin = std::getenv("PANELMARK_BIN");
-  return (bin ? std::string(bin) : std::string("build/bin")) + "/panelmark";
-}
+std::string panelmark() { return test::panelmarkBinary(); }
 
-// Renders a scenario once per process; empty string when the simulator is unavailable.
+// Renders door-clean with `sets` once per process; empty string when the simulator is unavailable.
 std::string render(const std::string& name, const std::string& sets, int frames) {
-  // PANELMARK_SIM_DIR (opt-in, for iterating on the estimator): renders are kept and reused
-  // there; re-render after any simulator change.
-  const char* keep = std::getenv("PANELMARK_SIM_DIR");
-  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_setup_sim_" + std::to_string(::getpid()))) /
-                       (name + "_f" + std::to_string(frames));
-  if (fs::exists(dir / "station.json")) return dir.string();
-  fs::create_directories(dir.parent_path());
-  // PANELMARK_SIM_SEED=N renders with another noise seed (to check that nothing is tuned to one).
-  const char* seed = std::getenv("PANELMARK_SIM_SEED");
-  const std::string cmd = panelmark() + " sim --scenario door-clean --quiet" +
-                          (seed ? std::string(" --seed ") + seed : std::string()) + " --frames " +
-                          std::to_string(frames) + " " + sets + " --out " + dir.string() + " > /dev/null 2>&1";
-  if (std::system(cmd.c_str()) != 0) return {};
-  return dir.string();
+  return test::renderSim("pm_setup_sim", name, "door-clean", sets, frames);
 }
 
 bool simAvailable() {
@@ -71,18 +56,7 @@ Rms err(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   return r;
 }
 
-Expected<InitializationData> setupFrom(const Dataset& ds) {
-  SetupInput in;
-  in.panel_type = ds.station.panel_type;
-  in.clicks = ds.init_clicks.points;
-  auto il = ds.loadInitFrame(0, View::Left), ir = ds.loadInitFrame(0, View::Right);
-  auto bl = ds.loadBackground(0, View::Left), br = ds.loadBackground(0, View::Right);
-  if (!il || !ir || !bl || !br) return makeError("dataset frames missing");
-  in.init_left = *il; in.init_right = *ir; in.background_left = *bl; in.background_right = *br;
-  auto r = runSetup(in, ds.sspme);
-  if (!r) return r.error();
-  return r->data;
-}
+Expected<InitializationData> setupFrom(const Dataset& ds) { return test::setupFromDataset(ds); }
 
 class SimAcceptance : public ::testing::Test {
  protected:
