@@ -1,9 +1,13 @@
 // Object detection per frame pair at 640x480 (issue 5 target: <= 1 ms), on the synthetic station
 // of the set-up tests, panel 5 cm before its init pose (not yet detected). Baseline in the same
 // run: the thesis' signatures alone (ObjectDetector::process) vs. the sequence detector with the
-// arrival rule (ArrivalDetector: signatures + per-MF ZNCC offset in both views).
+// arrival rule (ArrivalDetector: signatures + per-MF ZNCC offset in both views). The per-MF
+// searches alone: bestZncc (direct, exact integer correlation) vs. the cv::matchTemplate +
+// minMaxLoc it replaced, on the half-resolution (10x10 in 42x42) and full-resolution (21x21 in
+// 25x25) windows of the arrival rule at +-32 px.
 
 #include <benchmark/benchmark.h>
+#include <opencv2/imgproc.hpp>
 
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/setup_controller.h"
@@ -44,6 +48,46 @@ void BM_Detection_WithArrivalRule(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(det.process(s.arriving.left, s.arriving.right));
 }
 BENCHMARK(BM_Detection_WithArrivalRule)->Arg(32)->Arg(16)->ArgName("search_px")->Unit(benchmark::kMicrosecond);
+
+// One MF's search window and template, cut from the bench frames at the first MF.
+struct Search {
+  cv::Mat window, templ;
+};
+Search search(bool half_res) {
+  auto& s = state();
+  const cv::Rect r = s.init.patch_rects_left[0];
+  if (!half_res) {
+    const cv::Rect w = cv::Rect(r.x - 2, r.y - 2, r.width + 4, r.height + 4) & cv::Rect(0, 0, 640, 480);
+    return {s.arriving.left(w).clone(), s.init.init_left(r).clone()};
+  }
+  cv::Mat half, init_half;
+  cv::pyrDown(s.arriving.left, half);
+  cv::pyrDown(s.init.init_left, init_half);
+  const cv::Rect rh(r.x / 2, r.y / 2, r.width / 2, r.height / 2);
+  const cv::Rect w = cv::Rect(rh.x - 16, rh.y - 16, rh.width + 32, rh.height + 32) & cv::Rect(0, 0, half.cols, half.rows);
+  return {half(w).clone(), init_half(rh).clone()};
+}
+
+void BM_MfSearch_BestZncc(benchmark::State& st) {
+  const Search s = search(st.range(0) != 0);
+  const pm::ZnccTemplate t(s.templ);
+  for (auto _ : st) benchmark::DoNotOptimize(pm::bestZncc(s.window, t));
+}
+BENCHMARK(BM_MfSearch_BestZncc)->Arg(1)->Arg(0)->ArgName("half_res")->Unit(benchmark::kMicrosecond);
+
+void BM_MfSearch_MatchTemplate(benchmark::State& st) {
+  const Search s = search(st.range(0) != 0);
+  cv::Mat res;
+  for (auto _ : st) {
+    cv::matchTemplate(s.window, s.templ, res, cv::TM_CCOEFF_NORMED);
+    cv::patchNaNs(res, 0.0);
+    double best = 0;
+    cv::Point at;
+    cv::minMaxLoc(res, nullptr, &best, nullptr, &at);
+    benchmark::DoNotOptimize(best);
+  }
+}
+BENCHMARK(BM_MfSearch_MatchTemplate)->Arg(1)->Arg(0)->ArgName("half_res")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

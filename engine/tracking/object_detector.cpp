@@ -1,10 +1,13 @@
 #include "engine/tracking/object_detector.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/tracking/signature_patch.h"
@@ -47,6 +50,7 @@ Expected<ObjectDetector> ObjectDetector::create(const InitializationData& init,
     if (!c.init_frame.empty()) cv::pyrDown(c.init_frame, c.init_half);
     if (!c.init_frame.empty() && (c.init_frame.size() != c.background.size() || c.init_frame.type() != CV_8UC1))
       return makeError(std::string("object detection: the ") + name + " init frame does not match the background");
+    const bool arrival_templates = !c.init_frame.empty();
     for (int i = 0; i < n; ++i) {
       const cv::Rect& r = c.patch_rects[i];
       if (r.area() == 0 || (r & cv::Rect(0, 0, c.background.cols, c.background.rows)) != r ||
@@ -54,6 +58,14 @@ Expected<ObjectDetector> ObjectDetector::create(const InitializationData& init,
         return makeError("object detection: " + std::string(name) + " patch of MF " +
                          std::to_string(i) + " does not match its rectangle");
       c.mf_roi = i == 0 ? r : (c.mf_roi | r);
+      if (arrival_templates) {
+        // The arrival rule's templates: the MF's init rect at full and at half resolution.
+        const cv::Rect rh = cv::Rect(r.x / 2, r.y / 2, std::max(1, r.width / 2), std::max(1, r.height / 2)) &
+                            cv::Rect(0, 0, c.init_half.cols, c.init_half.rows);
+        c.half_rects.push_back(rh);
+        c.full_templates.emplace_back(c.init_frame(r));
+        c.half_templates.emplace_back(rh.area() > 0 ? c.init_half(rh) : cv::Mat());
+      }
     }
     // Per-MF thresholds from the init frame's own mask displaced by the tolerance.
     const cv::Mat& init_frame = v == 0 ? init.init_left : init.init_right;
@@ -140,6 +152,105 @@ Expected<DetectionResult> ObjectDetector::process(const cv::Mat& left, const cv:
   return r;
 }
 
+ZnccTemplate::ZnccTemplate(const cv::Mat& t) : pixels(t) {
+  CV_Assert(t.empty() || t.type() == CV_8UC1);
+  if (t.empty()) return;
+  // As cv::matchTemplate (TM_CCOEFF_NORMED) derives them, so that the scores are the same.
+  cv::Scalar m, sdv;
+  cv::meanStdDev(t, m, sdv);
+  const double var = sdv[0] * sdv[0];
+  mean = m[0];
+  flat = var < DBL_EPSILON;
+  norm = std::sqrt(var) / std::sqrt(1.0 / (double(t.rows) * t.cols));
+}
+
+ZnccPeak bestZncc(const cv::Mat& window, const ZnccTemplate& templ) {
+  const cv::Mat& t = templ.pixels;
+  CV_Assert(window.type() == CV_8UC1 && !t.empty() && window.rows >= t.rows && window.cols >= t.cols);
+  const int th = t.rows, tw = t.cols, rows = window.rows - th + 1, cols = window.cols - tw + 1;
+  if (templ.flat) return {cv::Point(0, 0), 1.0f};  // cv::matchTemplate fills the result with 1
+  // Box sums of the window's grey levels and their squares (integral images, exact in int64).
+  const int iw = window.cols + 1;
+  std::vector<int64_t> sum(size_t(iw) * (window.rows + 1), 0), sq(sum.size(), 0);
+  for (int y = 0; y < window.rows; ++y) {
+    const uchar* w = window.ptr<uchar>(y);
+    int64_t rs = 0, rq = 0;
+    for (int x = 0; x < window.cols; ++x) {
+      rs += w[x];
+      rq += int64_t(w[x]) * w[x];
+      sum[size_t(y + 1) * iw + x + 1] = sum[size_t(y) * iw + x + 1] + rs;
+      sq[size_t(y + 1) * iw + x + 1] = sq[size_t(y) * iw + x + 1] + rq;
+    }
+  }
+  auto box = [&](const std::vector<int64_t>& s, int x, int y) {
+    return double(s[size_t(y + th) * iw + x + tw] - s[size_t(y) * iw + x + tw] - s[size_t(y + th) * iw + x] +
+                  s[size_t(y) * iw + x]);
+  };
+  const double inv_area = 1.0 / (double(th) * tw);
+  std::vector<int32_t> corr(static_cast<size_t>(cols));
+  ZnccPeak best{cv::Point(0, 0), -std::numeric_limits<float>::infinity()};
+  for (int y = 0; y < rows; ++y) {
+    // One row of placements: the raw cross-correlation, exact in int32 (441 * 255^2 < 2^31).
+    // Blocks of 16 neighbouring placements keep their sums in registers over all template taps
+    // (a product of two 8-bit values fits 16 unsigned bits). The 16 pixels read per tap end
+    // inside the window (x + 15 + tx < cols + tw - 1).
+    int x = 0;
+#if CV_SIMD128
+    for (; x + 16 <= cols; x += 16) {
+      cv::v_uint32x4 a0 = cv::v_setzero_u32(), a1 = a0, a2 = a0, a3 = a0;
+      for (int ty = 0; ty < th; ++ty) {
+        const uchar* w = window.ptr<uchar>(y + ty) + x;
+        const uchar* tr = t.ptr<uchar>(ty);
+        for (int tx = 0; tx < tw; ++tx) {
+          const cv::v_uint16x8 v = cv::v_setall_u16(tr[tx]);
+          cv::v_uint16x8 lo, hi;
+          cv::v_expand(cv::v_load(w + tx), lo, hi);
+          cv::v_uint32x4 p0, p1, p2, p3;
+          cv::v_expand(cv::v_mul_wrap(lo, v), p0, p1);
+          cv::v_expand(cv::v_mul_wrap(hi, v), p2, p3);
+          a0 += p0;
+          a1 += p1;
+          a2 += p2;
+          a3 += p3;
+        }
+      }
+      uint32_t out[16];
+      cv::v_store(out, a0);
+      cv::v_store(out + 4, a1);
+      cv::v_store(out + 8, a2);
+      cv::v_store(out + 12, a3);
+      for (int k = 0; k < 16; ++k) corr[size_t(x + k)] = int32_t(out[k]);
+    }
+#endif
+    for (; x < cols; ++x) {
+      int32_t acc = 0;
+      for (int ty = 0; ty < th; ++ty) {
+        const uchar* w = window.ptr<uchar>(y + ty) + x;
+        const uchar* tr = t.ptr<uchar>(ty);
+        for (int tx = 0; tx < tw; ++tx) acc += int32_t(tr[tx]) * w[tx];
+      }
+      corr[size_t(x)] = acc;
+    }
+    // Normalization and its guards exactly as cv::matchTemplate's common_matchTemplate.
+    for (int x = 0; x < cols; ++x) {
+      const double s = box(sum, x, y), wnd_sum2 = box(sq, x, y);
+      const double wnd_mean2 = s * s * inv_area;
+      double num = double(corr[size_t(x)]) - s * templ.mean;
+      const double diff2 = std::max(wnd_sum2 - wnd_mean2, 0.0);
+      const double d = diff2 <= std::min(0.5, 10 * FLT_EPSILON * wnd_sum2) ? 0.0 : std::sqrt(diff2) * templ.norm;
+      if (std::abs(num) < d)
+        num /= d;
+      else if (std::abs(num) < d * 1.125)
+        num = num > 0 ? 1 : -1;
+      else
+        num = 0;
+      const float score = float(num);
+      if (score > best.score) best = {cv::Point(x, y), score};  // the first maximum, as cv::minMaxLoc
+    }
+  }
+  return best;
+}
+
 PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const {
   const CameraModel& c = cams_[static_cast<int>(view)];
   const int R = std::max(0, options_.arrival_search_px);
@@ -163,34 +274,24 @@ PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const 
   cv::copyMakeBorder(grey(region), padded, P, P, P, P, cv::BORDER_REPLICATE);
   cv::pyrDown(padded, half);
   // half(u, v) is the full-resolution pixel (region.x - P + 2u, region.y - P + 2v); P is even.
-  const cv::Rect half_image(0, 0, c.init_half.cols, c.init_half.rows);
   std::vector<double> dx, dy, score;
-  cv::Mat res;
   for (size_t i = 0; i < c.patch_rects.size(); ++i) {
     const cv::Rect& r = c.patch_rects[i];
-    const cv::Rect rh = cv::Rect(r.x / 2, r.y / 2, std::max(1, r.width / 2), std::max(1, r.height / 2)) & half_image;
+    const cv::Rect& rh = c.half_rects[i];
     cv::Point coarse(0, 0);
     // The search window's top-left in `half`: the MF's half-resolution rect moved by -Rh.
     const int hx = rh.x - (region.x - P) / 2 - Rh, hy = rh.y - (region.y - P) / 2 - Rh;
     if (rh.area() > 0 && hx >= 0 && hy >= 0 && hx + rh.width + 2 * Rh <= half.cols &&
         hy + rh.height + 2 * Rh <= half.rows) {
-      cv::matchTemplate(half(cv::Rect(hx, hy, rh.width + 2 * Rh, rh.height + 2 * Rh)),
-                        c.init_half(rh), res, cv::TM_CCOEFF_NORMED);
-      cv::patchNaNs(res, 0.0);
-      cv::Point at;
-      cv::minMaxLoc(res, nullptr, nullptr, nullptr, &at);
-      coarse = cv::Point(2 * (at.x - Rh), 2 * (at.y - Rh));
+      const ZnccPeak p = bestZncc(half(cv::Rect(hx, hy, rh.width + 2 * Rh, rh.height + 2 * Rh)), c.half_templates[i]);
+      coarse = cv::Point(2 * (p.at.x - Rh), 2 * (p.at.y - Rh));
     }
-    cv::matchTemplate(padded(cv::Rect(r.x - region.x + coarse.x - F + P, r.y - region.y + coarse.y - F + P,
-                                      r.width + 2 * F, r.height + 2 * F)),
-                      c.init_frame(r), res, cv::TM_CCOEFF_NORMED);
-    cv::patchNaNs(res, 0.0);
-    double best = 0.0;
-    cv::Point at;
-    cv::minMaxLoc(res, nullptr, &best, nullptr, &at);
-    dx.push_back(coarse.x + at.x - F);
-    dy.push_back(coarse.y + at.y - F);
-    score.push_back(best);
+    const ZnccPeak p = bestZncc(padded(cv::Rect(r.x - region.x + coarse.x - F + P, r.y - region.y + coarse.y - F + P,
+                                                r.width + 2 * F, r.height + 2 * F)),
+                                c.full_templates[i]);
+    dx.push_back(coarse.x + p.at.x - F);
+    dy.push_back(coarse.y + p.at.y - F);
+    score.push_back(p.score);
   }
   // Only the MFs matched at the acceptance level count (an occluded MF finds nothing there); the
   // median of their displacements is robust to an MF matched to a look-alike corner.

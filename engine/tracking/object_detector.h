@@ -40,6 +40,28 @@ struct PanelOffset {
   bool interior = false;       // the offset lies strictly inside the searched window
 };
 
+// An 8-bit template with the statistics TM_CCOEFF_NORMED needs, computed once.
+struct ZnccTemplate {
+  ZnccTemplate() = default;
+  explicit ZnccTemplate(const cv::Mat& t);  // CV_8UC1 (a view, not copied); empty: unusable
+  cv::Mat pixels;
+  double mean = 0.0;
+  double norm = 0.0;  // sqrt(sum of (t - mean)^2)
+  bool flat = false;  // zero variance: every placement scores 1, as in cv::matchTemplate
+};
+
+struct ZnccPeak {
+  cv::Point at;       // top-left of the best placement inside the window
+  float score = 0.f;  // its ZNCC
+};
+
+// The best placement of a template inside a CV_8UC1 window (at least the template's size) by
+// ZNCC: the scores of cv::matchTemplate(TM_CCOEFF_NORMED) (same normalization and guards, but an
+// exact integer cross-correlation instead of its DFT) and cv::minMaxLoc's choice (the first
+// maximum, row-major). For the small windows of the arrival rule this is ~10x faster than
+// matchTemplate, which allocates, transforms and builds integral images on every call.
+ZnccPeak bestZncc(const cv::Mat& window, const ZnccTemplate& templ);
+
 // Why the part counted as detected this frame.
 enum class DetectionReason { None, Localized, Arrived };
 
@@ -86,6 +108,8 @@ class ObjectDetector {
     std::vector<double> thresholds;     // per-MF similarity threshold (DetectionOptions)
     cv::Rect mf_roi;                    // union of the patch rects
     cv::Mat init_frame, init_half;      // grey init frame and its pyrDown (arrival rule)
+    std::vector<cv::Rect> half_rects;   // the patch rects at half resolution (arrival rule)
+    std::vector<ZnccTemplate> full_templates, half_templates;  // init_frame / init_half there
   };
   CameraModel cams_[2];
   DetectionOptions options_;

@@ -25,3 +25,8 @@ panelmark_test(test_detection_sim
   SOURCES test_detection_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# The arrival rule's direct ZNCC search against cv::matchTemplate, which it replaces.
+panelmark_test(test_zncc_peak
+  SOURCES test_zncc_peak.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
