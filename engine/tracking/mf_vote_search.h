@@ -24,6 +24,13 @@ struct VoteSearchParams {
   int foreshortening_steps = 3;
   int patch_px = 41;              // full-resolution side of each MF's voting patch
   double min_contrast = 2.0;      // flatter patches (grey-level std. dev.) do not vote
+  // Coarse to fine over the translations: every candidate is scored at every coarse_stride-th
+  // offset, then the fine_candidates best at every offset within +-coarse_stride of their
+  // coarse peak (an MF's ZNCC peak at the search resolution is a few px wide, so the coarse
+  // lattice lands on its flank; refining several candidates covers a near tie between
+  // neighbouring scales). 1 = every offset of every candidate.
+  int coarse_stride = 2;
+  int fine_candidates = 3;
 };
 
 struct VoteSearchResult {

@@ -221,7 +221,9 @@ Expected<ViewRegistration> registerView(const cv::Mat& init, const cv::Mat& cur,
                                                 .foreshortening_min = o.search_foreshortening_min,
                                                 .foreshortening_steps = o.search_foreshortening_steps,
                                                 .patch_px = o.vote_patch_px,
-                                                .min_contrast = o.local_min_contrast_grey});
+                                                .min_contrast = o.local_min_contrast_grey,
+                                                .coarse_stride = o.vote_coarse_stride,
+                                                .fine_candidates = o.vote_fine_candidates});
       if (v.found) H = v.H;
     } else if (o.coarse_search) {
       H = searchAlignment(init, cur, init_mfs, o);

@@ -116,10 +116,16 @@ RigidConsensus fitRigidConsensus(const StereoRig& rig, const Points3& X, const S
   Score best;
   best.inliers = -1;
   RigidTransform best_m;
+  // A hypothesis that every valid match supports cannot be beaten on inliers; the Gauss-Newton
+  // refinement below then fits all of them whichever such hypothesis started it, so the search
+  // stops there (p.stop_when_all_agree).
+  int valid = 0;
+  for (int i = 0; i < n; ++i) valid += (m.valid_left[i] ? 1 : 0) + (m.valid_right[i] ? 1 : 0);
+  const auto done = [&] { return p.stop_when_all_agree && best.inliers >= valid; };
   // Every triple of stereo-matched MFs (10 MFs: 120 triples; 40 MFs: 9880, still < 1 ms each).
-  for (int a = 0; a < k; ++a)
-    for (int b = a + 1; b < k; ++b)
-      for (int c = b + 1; c < k; ++c) {
+  for (int a = 0; a < k && !done(); ++a)
+    for (int b = a + 1; b < k && !done(); ++b)
+      for (int c = b + 1; c < k && !done(); ++c) {
         Points3 from(3, 3), to(3, 3);
         const int idx[3] = {stereo[a], stereo[b], stereo[c]};
         for (int j = 0; j < 3; ++j) { from.col(j) = X.col(idx[j]); to.col(j) = current[idx[j]]; }
@@ -135,7 +141,7 @@ RigidConsensus fitRigidConsensus(const StereoRig& rig, const Points3& X, const S
       }
   // One view's matches alone (the other view occluded or mismatched): RANSAC PnP of the init
   // MFs in that view (ideal pixels), scored like the triples on both views.
-  for (int v = 0; v < 2; ++v) {
+  for (int v = 0; v < 2 && !done(); ++v) {
     const bool lv = v == 0;
     const PinholeCamera& cam = lv ? rig.left : rig.right;
     std::vector<cv::Point3d> obj;

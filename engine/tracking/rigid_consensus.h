@@ -26,6 +26,7 @@ struct RigidConsensusParams {
   int refine_iterations = 10; // Gauss-Newton steps per refinement
   int rounds = 2;             // inliers -> refine -> inliers ...
   int pnp_iterations = 200;   // RANSAC PnP per view (one view's matches alone)
+  bool stop_when_all_agree = true;  // stop the hypotheses once one is supported by every match
 };
 
 struct RigidConsensus {

@@ -204,6 +204,12 @@ struct ReinitializationOptions {
   // MF 40-70 px off). Same scale/foreshortening grid, radius and resolution as above.
   bool vote_search = true;
   int vote_patch_px = 41;            // MF + its recess walls at 0.25 scale: a 10x10 template
+  // Coarse to fine over the vote's translations (CPU budget, issue 5: re-init <= 30 ms): all
+  // candidates at every 2nd offset (a 4x smaller search), then the 3 best at every offset within
+  // +-2 of their coarse peak. An MF's ZNCC peak at 0.25 scale is a few px wide, so the lattice
+  // still hits its flank; 3 candidates cover near ties between neighbouring scales. 1 = all.
+  int vote_coarse_stride = 2;
+  int vote_fine_candidates = 3;
   // Then the search's affine is refined to a homography (the keystone of a turned panel) by
   // enhanced correlation (ECC, Evangelidis & Psarakis 2008) of the MF region at reduced resolution.
   bool ecc_refinement = true;
