@@ -191,35 +191,38 @@ ZnccPeak bestZncc(const cv::Mat& window, const ZnccTemplate& templ) {
   ZnccPeak best{cv::Point(0, 0), -std::numeric_limits<float>::infinity()};
   for (int y = 0; y < rows; ++y) {
     // One row of placements: the raw cross-correlation, exact in int32 (441 * 255^2 < 2^31).
-    // Blocks of 16 neighbouring placements keep their sums in registers over all template taps
-    // (a product of two 8-bit values fits 16 unsigned bits). The 16 pixels read per tap end
-    // inside the window (x + 15 + tx < cols + tw - 1).
+    // Blocks of 16 neighbouring placements keep their sums in registers over all template taps.
+    // Two horizontal taps at once: the window's pixels at tx and tx + 1 interleaved, multiplied
+    // by (t[tx], t[tx+1]) and pair-summed into int32 (pmaddwd; grey levels fit int16). Every
+    // 8-pixel load ends inside the window (x + 15 + tx + 1 < cols + tw - 1 for tx + 1 < tw).
     int x = 0;
 #if CV_SIMD128
     for (; x + 16 <= cols; x += 16) {
-      cv::v_uint32x4 a0 = cv::v_setzero_u32(), a1 = a0, a2 = a0, a3 = a0;
+      cv::v_int32x4 a0 = cv::v_setzero_s32(), a1 = a0, a2 = a0, a3 = a0;
       for (int ty = 0; ty < th; ++ty) {
         const uchar* w = window.ptr<uchar>(y + ty) + x;
         const uchar* tr = t.ptr<uchar>(ty);
-        for (int tx = 0; tx < tw; ++tx) {
-          const cv::v_uint16x8 v = cv::v_setall_u16(tr[tx]);
-          cv::v_uint16x8 lo, hi;
-          cv::v_expand(cv::v_load(w + tx), lo, hi);
-          cv::v_uint32x4 p0, p1, p2, p3;
-          cv::v_expand(cv::v_mul_wrap(lo, v), p0, p1);
-          cv::v_expand(cv::v_mul_wrap(hi, v), p2, p3);
-          a0 += p0;
-          a1 += p1;
-          a2 += p2;
-          a3 += p3;
+        for (int tx = 0; tx < tw; tx += 2) {
+          const bool pair = tx + 1 < tw;
+          const cv::v_int16x8 weights =
+              cv::v_reinterpret_as_s16(cv::v_setall_u32(uint32_t(tr[tx]) | (pair ? uint32_t(tr[tx + 1]) << 16 : 0u)));
+          const cv::v_int16x8 p0 = cv::v_reinterpret_as_s16(cv::v_load_expand(w + tx));
+          const cv::v_int16x8 p1 = cv::v_reinterpret_as_s16(cv::v_load_expand(w + tx + 8));
+          const cv::v_int16x8 q0 = pair ? cv::v_reinterpret_as_s16(cv::v_load_expand(w + tx + 1)) : cv::v_setzero_s16();
+          const cv::v_int16x8 q1 = pair ? cv::v_reinterpret_as_s16(cv::v_load_expand(w + tx + 9)) : cv::v_setzero_s16();
+          cv::v_int16x8 z0, z1, z2, z3;
+          cv::v_zip(p0, q0, z0, z1);
+          cv::v_zip(p1, q1, z2, z3);
+          a0 += cv::v_dotprod(z0, weights);
+          a1 += cv::v_dotprod(z1, weights);
+          a2 += cv::v_dotprod(z2, weights);
+          a3 += cv::v_dotprod(z3, weights);
         }
       }
-      uint32_t out[16];
-      cv::v_store(out, a0);
-      cv::v_store(out + 4, a1);
-      cv::v_store(out + 8, a2);
-      cv::v_store(out + 12, a3);
-      for (int k = 0; k < 16; ++k) corr[size_t(x + k)] = int32_t(out[k]);
+      cv::v_store(&corr[size_t(x)], a0);
+      cv::v_store(&corr[size_t(x + 4)], a1);
+      cv::v_store(&corr[size_t(x + 8)], a2);
+      cv::v_store(&corr[size_t(x + 12)], a3);
     }
 #endif
     for (; x < cols; ++x) {
