@@ -48,10 +48,12 @@ bool zeroMeanTemplate(const cv::Mat& tpl, double min_contrast, std::vector<float
 // added to acc(oy, ox). The score of cv::matchTemplate(TM_CCOEFF_NORMED) (zero-mean template
 // times the window, over the norms; a flat window scores 0), computed directly: the template is
 // ~11x11 at the search resolution, where matchTemplate's DFT and per-call set-up cost more.
+// Also built for AVX2 (picked at run time where the CPU has it): the numerator is the search's cost.
+__attribute__((target_clones("avx2", "default")))
 void addZnccVotes(const std::vector<float>& t, double tnorm, int side, const std::vector<cv::Mat>& phases,
-                  const cv::Mat& sum, const cv::Mat& sqsum, cv::Point o, int x0, int x1, int y0, int y1,
+                  const cv::Mat& inv_norm, cv::Point o, int x0, int x1, int y0, int y1,
                   int stride, cv::Mat& acc, std::vector<float>& row) {
-  const int n = side * side, cols = (x1 - x0) / stride + 1;
+  const int cols = (x1 - x0) / stride + 1;
   row.resize(static_cast<size_t>(cols));
   for (int oy = y0; oy <= y1; oy += stride) {
     std::fill(row.begin(), row.end(), 0.0f);
@@ -67,16 +69,12 @@ void addZnccVotes(const std::vector<float>& t, double tnorm, int side, const std
         for (int j = 0; j < cols; ++j) r[j] += w * s[j];
       }
     }
-    const int ya = o.y + oy, yb = ya + side;
+    const float* inv = inv_norm.ptr<float>(o.y + oy) + o.x + x0;
     float* a = acc.ptr<float>(oy);
+    const float it = static_cast<float>(1.0 / tnorm);
     for (int j = 0; j < cols; ++j) {
-      const int ox = x0 + j * stride, xa = o.x + ox, xb = xa + side;
-      const double s = sum.at<double>(yb, xb) - sum.at<double>(ya, xb) - sum.at<double>(yb, xa) + sum.at<double>(ya, xa);
-      const double s2 = sqsum.at<double>(yb, xb) - sqsum.at<double>(ya, xb) - sqsum.at<double>(yb, xa) + sqsum.at<double>(ya, xa);
-      const double var = s2 - s * s / n;
-      if (var <= 1e-9) continue;  // a flat window: ZNCC undefined, no vote
-      const double z = row[static_cast<size_t>(j)] / (tnorm * std::sqrt(var));
-      if (z > 0.0) a[ox] += static_cast<float>(std::min(z, 1.0));
+      const float z = row[static_cast<size_t>(j)] * it * inv[j * stride];
+      if (z > 0.0f) a[x0 + j * stride] += std::min(z, 1.0f);
     }
   }
 }
@@ -101,6 +99,17 @@ VoteSearchResult voteAlignment(const cv::Mat& init, const cv::Mat& cur, const st
   cv::copyMakeBorder(sc, padded, r + h, r + h, r + h, r + h, cv::BORDER_REPLICATE);
   padded.convertTo(padded_f, CV_32F);
   cv::integral(padded, sum, sqsum, CV_64F, CV_64F);
+  // 1 / the zero-mean norm of every side x side window (by its top-left corner); 0 for a flat
+  // window (ZNCC undefined: no vote). Shared by every candidate and MF.
+  cv::Mat inv_norm = cv::Mat::zeros(padded.rows - side + 1, padded.cols - side + 1, CV_32F);
+  for (int y = 0; y < inv_norm.rows; ++y)
+    for (int x = 0; x < inv_norm.cols; ++x) {
+      const int yb = y + side, xb = x + side;
+      const double s = sum.at<double>(yb, xb) - sum.at<double>(y, xb) - sum.at<double>(yb, x) + sum.at<double>(y, x);
+      const double s2 = sqsum.at<double>(yb, xb) - sqsum.at<double>(y, xb) - sqsum.at<double>(yb, x) + sqsum.at<double>(y, x);
+      const double var = s2 - s * s / (side * side);
+      if (var > 1e-9) inv_norm.at<float>(y, x) = static_cast<float>(1.0 / std::sqrt(var));
+    }
   const int stride = std::max(1, p.coarse_stride);
   const std::vector<cv::Mat> coarse_ph = columnPhases(padded_f, stride);
   const std::vector<cv::Mat> fine_ph{padded_f};
@@ -127,7 +136,7 @@ VoteSearchResult voteAlignment(const cv::Mat& init, const cv::Mat& cur, const st
       double tnorm;
       if (!zeroMeanTemplate(tpl, p.min_contrast, t, tnorm)) continue;
       // Offsets -r..r around the template's own position (padded coordinates +r+h).
-      addZnccVotes(t, tnorm, side, ph, sum, sqsum, cv::Point(tr.x + h, tr.y + h), x0, x1, y0, y1, st, acc, row);
+      addZnccVotes(t, tnorm, side, ph, inv_norm, cv::Point(tr.x + h, tr.y + h), x0, x1, y0, y1, st, acc, row);
       ++voters;
     }
     mx = -1.0;
