@@ -30,3 +30,8 @@ panelmark_test(test_zncc_peak
   SOURCES test_zncc_peak.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Re-initialization's per-MF vote search: coarse to fine against the exhaustive search.
+panelmark_test(test_mf_vote_search
+  SOURCES test_mf_vote_search.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
