@@ -58,8 +58,11 @@ struct ZnccPeak {
 // The best placement of a template inside a CV_8UC1 window (at least the template's size) by
 // ZNCC: the scores of cv::matchTemplate(TM_CCOEFF_NORMED) (same normalization and guards, but an
 // exact integer cross-correlation instead of its DFT) and cv::minMaxLoc's choice (the first
-// maximum, row-major). For the small windows of the arrival rule this is ~10x faster than
+// maximum, row-major). On the arrival rule's small windows this is 4-5x faster than
 // matchTemplate, which allocates, transforms and builds integral images on every call.
+// matchTemplate's float DFT errs by up to ~5e-4, so where two placements score within that of
+// each other the two may pick different ones (4 searches in the 16 simulator runs of seeds 1
+// and 2; no detected frame changed, one median offset of an undetected frame moved by 1 px).
 ZnccPeak bestZncc(const cv::Mat& window, const ZnccTemplate& templ);
 
 // Why the part counted as detected this frame.
