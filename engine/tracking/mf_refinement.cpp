@@ -37,12 +37,24 @@ RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(sub, corners, o.max_corners, o.quality_level, o.min_distance_px,
                           cv::noArray(), o.block_size, false);
+  const double half = o.window_px / 2.0;  // 9x9 window: |dx|, |dy| <= 4.5
+  // Only corners that can end in an MF's window are refined: cornerSubPix reverts any move of more
+  // than its half window per axis, so a corner starting farther than half + subpix_half_window
+  // from every MF can never be picked (same result, ~5 ms less at re-initialization).
+  const double reach = half + o.subpix_half_window + 0.5;
+  std::vector<cv::Point2f> near;
+  for (const auto& c : corners)
+    for (const auto& a : approx)
+      if (std::abs(c.x + roi.x - a.x()) <= reach && std::abs(c.y + roi.y - a.y()) <= reach) {
+        near.push_back(c);
+        break;
+      }
+  corners.swap(near);
   if (corners.empty()) return out;
   cv::cornerSubPix(sub, corners, cv::Size(o.subpix_half_window, o.subpix_half_window),
                    cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                     o.subpix_max_iterations, o.subpix_epsilon));
-  const double half = o.window_px / 2.0;  // 9x9 window: |dx|, |dy| <= 4.5
   for (size_t i = 0; i < approx.size(); ++i) {
     double best = std::numeric_limits<double>::max();
     for (const auto& c : corners) {
