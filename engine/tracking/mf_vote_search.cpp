@@ -81,6 +81,23 @@ void addZnccVotes(const std::vector<float>& t, double tnorm, int side, const std
 
 }  // namespace
 
+std::vector<Mat3> centroidAffinityGrid(const Vec2& c, double scale_min, double scale_max, int scale_steps,
+                                       double foreshortening_min, int foreshortening_steps) {
+  const int ns = std::max(1, scale_steps), nk = std::max(1, foreshortening_steps);
+  std::vector<Mat3> grid;
+  for (int is = 0; is < ns; ++is) {
+    const double s = ns == 1 ? 1.0 : scale_min + (scale_max - scale_min) * is / (ns - 1);
+    for (int ik = 0; ik < nk; ++ik) {
+      const double k = nk == 1 ? 1.0 : foreshortening_min + (1.0 - foreshortening_min) * ik / (nk - 1);
+      Mat3 A = Mat3::Identity();
+      A(0, 0) = s * k; A(1, 1) = s;
+      A(0, 2) = c.x() - s * k * c.x(); A(1, 2) = c.y() - s * c.y();
+      grid.push_back(A);
+    }
+  }
+  return grid;
+}
+
 VoteSearchResult voteAlignment(const cv::Mat& init, const cv::Mat& cur, const std::vector<Vec2>& mfs,
                                const VoteSearchParams& p) {
   VoteSearchResult out;
@@ -145,21 +162,13 @@ VoteSearchResult voteAlignment(const cv::Mat& init, const cv::Mat& cur, const st
   };
   struct Candidate { Mat3 A; double votes; cv::Point loc; int voters; };
   std::vector<Candidate> cands;
-  for (int is = 0; is < ns; ++is) {
-    const double s = ns == 1 ? 1.0 : p.scale_min + (p.scale_max - p.scale_min) * is / (ns - 1);
-    for (int ik = 0; ik < nk; ++ik) {
-      const double k = nk == 1 ? 1.0 : p.foreshortening_min + (1.0 - p.foreshortening_min) * ik / (nk - 1);
-      // Full-resolution affinity about the centroid: x' = diag(s k, s) (x - c) + c.
-      Mat3 A = Mat3::Identity();
-      A(0, 0) = s * k; A(1, 1) = s;
-      A(0, 2) = c.x() - s * k * c.x(); A(1, 2) = c.y() - s * c.y();
-      // Coarse pass: every stride-th offset (a 4x reduced search at stride 2).
-      double mx;
-      cv::Point loc;
-      const int last = 2 * r - (2 * r) % stride;
-      const int voters = vote(A, 0, last, 0, last, stride, coarse_ph, mx, loc);
-      if (voters > 0) cands.push_back({A, mx, loc, voters});
-    }
+  for (const Mat3& A : centroidAffinityGrid(c, p.scale_min, p.scale_max, ns, p.foreshortening_min, nk)) {
+    // Coarse pass: every stride-th offset (a 4x reduced search at stride 2).
+    double mx;
+    cv::Point loc;
+    const int last = 2 * r - (2 * r) % stride;
+    const int voters = vote(A, 0, last, 0, last, stride, coarse_ph, mx, loc);
+    if (voters > 0) cands.push_back({A, mx, loc, voters});
   }
   if (cands.empty()) return out;
   // Fine pass: the best candidates of the coarse pass at every offset around their coarse peak.

@@ -15,6 +15,13 @@
 
 namespace pm {
 
+// The centroid affinities both registration searches try (the vote here and the whole-region
+// search of reinitialization_controller.cpp): x' = diag(s k, s) (x - c) + c for scale_steps
+// scales s in [scale_min, scale_max] (outer) times foreshortening_steps horizontal
+// foreshortenings k in [foreshortening_min, 1] (inner), in full-resolution pixels.
+std::vector<Mat3> centroidAffinityGrid(const Vec2& c, double scale_min, double scale_max, int scale_steps,
+                                       double foreshortening_min, int foreshortening_steps);
+
 struct VoteSearchParams {
   double resolution = 0.25;       // image scale of the search
   double radius_px = 96.0;        // translation searched (full-resolution px)

@@ -95,41 +95,33 @@ Mat3 searchAlignment(const cv::Mat& init, const cv::Mat& cur, const std::vector<
   const cv::Rect roi = mfRoi(mfs, o.search_margin_px, init.size());
   double best = -2.0;
   Mat3 best_h = Mat3::Identity();
-  const int ns = std::max(1, o.search_scale_steps), nc = std::max(1, o.search_foreshortening_steps);
-  for (int is = 0; is < ns; ++is) {
-    const double s = ns == 1 ? 1.0 : o.search_scale_min + (o.search_scale_max - o.search_scale_min) * is / (ns - 1);
-    for (int ic = 0; ic < nc; ++ic) {
-      const double k = nc == 1 ? 1.0 : o.search_foreshortening_min + (1.0 - o.search_foreshortening_min) * ic / (nc - 1);
-      // Full-res affine about the centroid: x' = diag(s k, s) (x - c) + c.
-      Mat3 A = Mat3::Identity();
-      A(0, 0) = s * k; A(1, 1) = s;
-      A(0, 2) = c.x() - s * k * c.x(); A(1, 2) = c.y() - s * c.y();
-      // The transformed ROI box in the small image is the template.
-      const Vec2 p0 = (A * Vec2(roi.x, roi.y).homogeneous()).hnormalized() * f;
-      const Vec2 p1 = (A * Vec2(roi.x + roi.width, roi.y + roi.height).homogeneous()).hnormalized() * f;
-      const cv::Rect box(cv::Point(static_cast<int>(std::floor(p0.x())), static_cast<int>(std::floor(p0.y()))),
-                         cv::Point(static_cast<int>(std::ceil(p1.x())), static_cast<int>(std::ceil(p1.y()))));
-      cv::Mat M = (cv::Mat_<double>(2, 3) << A(0, 0), 0, A(0, 2) * f, 0, A(1, 1), A(1, 2) * f);
-      cv::Mat warped;
-      cv::warpAffine(si, warped, M, si.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-      const cv::Rect tb = box & cv::Rect(0, 0, warped.cols, warped.rows);
-      if (tb.width < 8 || tb.height < 8) continue;
-      const int r = static_cast<int>(std::ceil(o.search_radius_px * f));
-      const cv::Rect area = cv::Rect(tb.x - r, tb.y - r, tb.width + 2 * r, tb.height + 2 * r) &
-                            cv::Rect(0, 0, sc.cols, sc.rows);
-      if (area.width < tb.width || area.height < tb.height) continue;
-      cv::Mat score;
-      cv::matchTemplate(sc(area), warped(tb), score, cv::TM_CCOEFF_NORMED);
-      double mx;
-      cv::Point loc;
-      cv::minMaxLoc(score, nullptr, &mx, nullptr, &loc);
-      if (mx > best) {
-        best = mx;
-        Mat3 T = Mat3::Identity();
-        T(0, 2) = (area.x + loc.x - tb.x) / f;
-        T(1, 2) = (area.y + loc.y - tb.y) / f;
-        best_h = T * A;
-      }
+  for (const Mat3& A : centroidAffinityGrid(c, o.search_scale_min, o.search_scale_max, o.search_scale_steps,
+                                            o.search_foreshortening_min, o.search_foreshortening_steps)) {
+    // The transformed ROI box in the small image is the template.
+    const Vec2 p0 = (A * Vec2(roi.x, roi.y).homogeneous()).hnormalized() * f;
+    const Vec2 p1 = (A * Vec2(roi.x + roi.width, roi.y + roi.height).homogeneous()).hnormalized() * f;
+    const cv::Rect box(cv::Point(static_cast<int>(std::floor(p0.x())), static_cast<int>(std::floor(p0.y()))),
+                       cv::Point(static_cast<int>(std::ceil(p1.x())), static_cast<int>(std::ceil(p1.y()))));
+    cv::Mat M = (cv::Mat_<double>(2, 3) << A(0, 0), 0, A(0, 2) * f, 0, A(1, 1), A(1, 2) * f);
+    cv::Mat warped;
+    cv::warpAffine(si, warped, M, si.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    const cv::Rect tb = box & cv::Rect(0, 0, warped.cols, warped.rows);
+    if (tb.width < 8 || tb.height < 8) continue;
+    const int r = static_cast<int>(std::ceil(o.search_radius_px * f));
+    const cv::Rect area = cv::Rect(tb.x - r, tb.y - r, tb.width + 2 * r, tb.height + 2 * r) &
+                          cv::Rect(0, 0, sc.cols, sc.rows);
+    if (area.width < tb.width || area.height < tb.height) continue;
+    cv::Mat score;
+    cv::matchTemplate(sc(area), warped(tb), score, cv::TM_CCOEFF_NORMED);
+    double mx;
+    cv::Point loc;
+    cv::minMaxLoc(score, nullptr, &mx, nullptr, &loc);
+    if (mx > best) {
+      best = mx;
+      Mat3 T = Mat3::Identity();
+      T(0, 2) = (area.x + loc.x - tb.x) / f;
+      T(1, 2) = (area.y + loc.y - tb.y) / f;
+      best_h = T * A;
     }
   }
   return best_h;
