@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/tracking/object_detector.h"
+#include "engine/tracking/zncc_peak.h"
 #include "engine/tracking/setup_controller.h"
 #include "tests/engine/tracking/setup_scene.h"
 

@@ -13,6 +13,7 @@
 #include "engine/core/expected.h"
 #include "engine/tracking/initialization_data.h"
 #include "engine/tracking/setup_options.h"
+#include "engine/tracking/zncc_peak.h"
 
 namespace pm {
 
@@ -39,31 +40,6 @@ struct PanelOffset {
   double similarity = 0.0;     // their median ZNCC
   bool interior = false;       // the offset lies strictly inside the searched window
 };
-
-// An 8-bit template with the statistics TM_CCOEFF_NORMED needs, computed once.
-struct ZnccTemplate {
-  ZnccTemplate() = default;
-  explicit ZnccTemplate(const cv::Mat& t);  // CV_8UC1 (a view, not copied); empty: unusable
-  cv::Mat pixels;
-  double mean = 0.0;
-  double norm = 0.0;  // sqrt(sum of (t - mean)^2)
-  bool flat = false;  // zero variance: every placement scores 1, as in cv::matchTemplate
-};
-
-struct ZnccPeak {
-  cv::Point at;       // top-left of the best placement inside the window
-  float score = 0.f;  // its ZNCC
-};
-
-// The best placement of a template inside a CV_8UC1 window (at least the template's size) by
-// ZNCC: the scores of cv::matchTemplate(TM_CCOEFF_NORMED) (same normalization and guards, but an
-// exact integer cross-correlation instead of its DFT) and cv::minMaxLoc's choice (the first
-// maximum, row-major). On the arrival rule's small windows this is 4-5x faster than
-// matchTemplate, which allocates, transforms and builds integral images on every call.
-// matchTemplate's float DFT errs by up to ~5e-4, so where two placements score within that of
-// each other the two may pick different ones (4 searches in the 16 simulator runs of seeds 1
-// and 2; no detected frame changed, one median offset of an undetected frame moved by 1 px).
-ZnccPeak bestZncc(const cv::Mat& window, const ZnccTemplate& templ);
 
 // Why the part counted as detected this frame.
 enum class DetectionReason { None, Localized, Arrived };

@@ -1,4 +1,4 @@
-// bestZncc (object detection's arrival rule) against cv::matchTemplate(TM_CCOEFF_NORMED) +
+// bestZncc (engine/tracking/zncc_peak.h, used by the arrival rule) against cv::matchTemplate(TM_CCOEFF_NORMED) +
 // cv::minMaxLoc, which it replaces, and against a double-precision ZNCC computed from its
 // definition. matchTemplate correlates by a float DFT, so its scores carry errors of up to a few
 // 1e-4 (measured on the simulator datasets); bestZncc's cross-correlation is exact, so it is held
@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "engine/tracking/object_detector.h"
+#include "engine/tracking/zncc_peak.h"
 
 namespace {
 
