@@ -53,13 +53,24 @@ std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineR
   if (!arun) return std::nullopt;
   PoseRefinementOptions po;
   po.huber_px = o.image_drift_px;
+  // Drifted = the fitted model misses the MF by more than image_drift_px; returns the good MFs.
+  auto classify = [&](const std::vector<double>& residual_px) {
+    out.residual = residual_px;
+    std::vector<int> good;
+    for (long i = 0; i < n; ++i) {
+      out.drifted[size_t(i)] = !(out.residual[size_t(i)] <= o.image_drift_px);
+      if (!out.drifted[size_t(i)]) good.push_back(int(i));
+    }
+    return good;
+  };
+  // The final fit on `fit_on`, unless `from` was already refined on exactly those MFs.
+  auto finalFit = [&](const std::vector<int>& fit_on, const PoseRefinement& from, const std::vector<int>& from_set) {
+    if (fit_on == from_set) return from.reference_to_current;
+    return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, fit_on, from.reference_to_current, po)
+        .reference_to_current;
+  };
   const PoseRefinement all = refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, candidates, *arun, po);
-  out.residual = all.residual_px;
-  std::vector<int> good;
-  for (long i = 0; i < n; ++i) {
-    out.drifted[size_t(i)] = !(out.residual[size_t(i)] <= o.image_drift_px);
-    if (!out.drifted[size_t(i)]) good.push_back(int(i));
-  }
+  std::vector<int> good = classify(all.residual_px);
   if (!passesCardinalityAndCollinearity(ref, good, o) && o.consensus_fit) {
     // Our addition: several MFs wrong at once (a re-initialization under a moving occluder:
     // door-robot CamL MFs 0, 3, 4, 7 off by 13-19 px) pull the all-MF fit so far that no 3 MFs
@@ -95,24 +106,18 @@ std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineR
         if (best.residual_px[size_t(i)] <= o.image_drift_px) inliers.push_back(int(i));
       const PoseRefinement refined =
           refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, inliers, best.reference_to_current, po);
-      out.residual = refined.residual_px;
-      good.clear();
-      for (long i = 0; i < n; ++i) {
-        out.drifted[size_t(i)] = !(out.residual[size_t(i)] <= o.image_drift_px);
-        if (!out.drifted[size_t(i)]) good.push_back(int(i));
-      }
-      if (passesCardinalityAndCollinearity(ref, good, o))
-        return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, good, refined.reference_to_current, po)
-            .reference_to_current;
+      good = classify(refined.residual_px);
+      if (passesCardinalityAndCollinearity(ref, good, o)) return finalFit(good, refined, inliers);
     }
   }
   if (!passesCardinalityAndCollinearity(ref, good, o)) return std::nullopt;
+  std::vector<bool> is_candidate(size_t(n), false);
+  for (int i : candidates) is_candidate[size_t(i)] = true;
   std::vector<int> fit_on;
   for (int i : good)
-    if (std::find(candidates.begin(), candidates.end(), i) != candidates.end()) fit_on.push_back(i);
+    if (is_candidate[size_t(i)]) fit_on.push_back(i);
   if (!passesCardinalityAndCollinearity(ref, fit_on, o)) fit_on = good;
-  return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, fit_on, all.reference_to_current, po)
-      .reference_to_current;
+  return finalFit(fit_on, all, candidates);
 }
 
 // One evaluation of steps 1-4; returns the fit when the good set passes.
