@@ -50,6 +50,7 @@ class MainWindow : public QMainWindow {
   QPushButton* stopButton() const { return stop_; }
   QString stateText() const;
   int framesShown() const { return frames_shown_; }
+  TrackingWorker* worker() const { return worker_; }
 
  public slots:
   void startTracking();

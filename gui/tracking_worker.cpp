@@ -1,7 +1,5 @@
 #include "gui/tracking_worker.h"
 
-#include "engine/dataset/dataset.h"
-
 namespace pm {
 namespace gui {
 
@@ -14,20 +12,15 @@ QImage toQImage(const cv::Mat& grey) {
 void TrackingWorker::run(const QString& store, const QString& panel_type, const QString& dataset,
                          bool supervision) {
   stop_.store(false);
-  // The worker reads the frames again for display; the pipeline has its own copies.
-  auto ds = openDataset(dataset.toStdString());
-  if (!ds) {
-    emit failed(QString::fromStdString(ds.message()));
-    return;
-  }
   station::TrackSessionRequest req{store.toStdString(), panel_type.toStdString(),
                                    dataset.toStdString(), supervision, {}};
-  auto observer = [&](const TrackFrameResult& f, int count) {
+  // The pipeline hands over the pair it decoded; toQImage copies it, so nothing is read twice.
+  auto observer = [&](const TrackFrameResult& f, const FramePair& images, int count) {
     FrameView v;
     v.frame = f;
     v.frame_count = count;
-    if (auto l = ds->loadFrame(f.index, View::Left); l) v.left = toQImage(*l);
-    if (auto r = ds->loadFrame(f.index, View::Right); r) v.right = toQImage(*r);
+    v.left = toQImage(images.left);
+    v.right = toQImage(images.right);
     emit frameReady(v);
     return !stop_.load();
   };

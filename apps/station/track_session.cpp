@@ -143,12 +143,12 @@ Expected<TrackSessionSummary> runTrackSession(const TrackSessionRequest& req,
   bool stopped = false;
   std::vector<TrackFrameResult> done;  // kept for a stopped run, whose pipeline result is an error
   const int frame_count = dataset->frameCount();
-  auto sink = [&](const TrackFrameResult& f) -> Status {
+  auto sink = [&](const TrackFrameResult& f, const FramePair& images) -> Status {
     if (auto s = (*recorder)->add(frameRecord(f), eventRecords(f)); !s) return s;
     ++summary.frames_processed;
     done.push_back(f);
     if (f.state == kStateSkipped) ++summary.frames_skipped;
-    if (observer && !observer(f, frame_count)) {
+    if (observer && !observer(f, images, frame_count)) {
       stopped = true;
       return makeError(kStoppedMessage);
     }

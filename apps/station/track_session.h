@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/core/expected.h"
+#include "engine/tracking/track_pipeline.h"
 #include "engine/tracking/track_result.h"
 
 namespace pm::station {
@@ -27,9 +28,11 @@ struct TrackSessionRequest {
   std::optional<int> start_frame;
 };
 
-// Called after every frame (on the calling thread). Return false to stop the run: it is then
-// stored with status "stopped" and everything processed so far is kept.
-using TrackObserver = std::function<bool(const TrackFrameResult& frame, int frame_count)>;
+// Called after every frame (on the calling thread) with the frame pair it was tracked on (empty
+// for a skipped frame). Return false to stop the run: it is then stored with status "stopped"
+// and everything processed so far is kept.
+using TrackObserver =
+    std::function<bool(const TrackFrameResult& frame, const FramePair& images, int frame_count)>;
 
 struct TrackSessionSummary {
   TrackResult result;

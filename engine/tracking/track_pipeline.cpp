@@ -110,8 +110,10 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
         if (!tr->fine_path.empty()) f.note = "fine: " + tr->fine_path;
       }
     }
+    FramePair pair;
+    if (left && right) pair = {*left, *right};
     if (sink)
-      if (auto s = sink(f); !s) return makeError("track: frame " + std::to_string(f.index) + ": " + s.message());
+      if (auto s = sink(f, pair); !s) return makeError("track: frame " + std::to_string(f.index) + ": " + s.message());
     result.frames.push_back(std::move(f));
   }
   return result;

@@ -8,6 +8,8 @@
 #include <functional>
 #include <optional>
 
+#include <opencv2/core.hpp>
+
 #include "engine/core/expected.h"
 #include "engine/dataset/dataset.h"
 #include "engine/tracking/initialization_data.h"
@@ -26,8 +28,14 @@ struct TrackPipelineOptions {
   std::optional<int> start_frame;
 };
 
+// The decoded pair a frame was tracked on, handed to the sink so a viewer need not decode the
+// files again. Both empty when the frame was skipped.
+struct FramePair {
+  cv::Mat left, right;  // CV_8UC1, shared with the pipeline: read-only
+};
+
 // Called once per frame, in order, as soon as the frame is done (e.g. to record it).
-using FrameSink = std::function<Status(const TrackFrameResult&)>;
+using FrameSink = std::function<Status(const TrackFrameResult&, const FramePair&)>;
 
 // Fails when the initialization data does not fit the dataset (image size, no MFs) or when the
 // sink fails; frame-level problems are logged in the result instead.

@@ -5,6 +5,7 @@
 #include <QImage>
 #include <QListWidget>
 #include <QPushButton>
+#include <QSemaphore>
 #include <QSignalSpy>
 #include <QTableWidget>
 #include <QTest>
@@ -132,10 +133,23 @@ TEST(MainWindow, StopKeepsWhatWasProcessed) {
   ASSERT_TRUE(station->ready);
   auto w = openWindow();
   QSignalSpy done(w.get(), &pm::gui::MainWindow::runFinished);
+  // The operator clicks Stop while the first frame is on screen. A replay runs faster than a
+  // click, so the worker is held after its first frame until the click has been made (on the
+  // worker's thread, before the session asks whether to go on).
+  QSemaphore clicked;
+  bool held = false;
+  QObject::connect(
+      w->worker(), &pm::gui::TrackingWorker::frameReady, w->worker(),
+      [&](const pm::gui::FrameView&) {
+        if (held) return;
+        held = true;
+        clicked.acquire();
+      },
+      Qt::DirectConnection);
   w->startTracking();
-  // Stop as soon as the first frame has been shown.
   QTRY_VERIFY_WITH_TIMEOUT(w->framesShown() >= 1, 120000);
   QTest::mouseClick(w->stopButton(), Qt::LeftButton);
+  clicked.release();
   ASSERT_TRUE(done.wait(120000));
   EXPECT_EQ(done.first().first().toString(), "aborted")
       << (w->alarms()->count() ? w->alarms()->item(w->alarms()->count() - 1)->text().toStdString() : "");
@@ -146,6 +160,7 @@ TEST(MainWindow, StopKeepsWhatWasProcessed) {
   EXPECT_EQ(runs->front().status, "aborted");
   const auto n = *store->frameCount(runs->front().id);
   EXPECT_GE(n, 1);
+  EXPECT_EQ(n, 1);                 // the session stopped after the frame on screen
   EXPECT_EQ(n, w->framesShown());  // every frame the operator saw was stored
   auto ds = pm::openDataset(station->dataset);
   EXPECT_LT(n, ds->frameCount());
