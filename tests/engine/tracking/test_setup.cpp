@@ -22,24 +22,17 @@
 #include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
+#include "tests/engine/tracking/point_errors.h"
 #include "tests/engine/tracking/setup_scene.h"
 
 namespace pm {
 namespace {
 
+using test::PointErrors;
+using test::pointErrors;
+
 namespace fs = std::filesystem;
 
-struct Err { double rms = 0, max = 0; };
-Err errors(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
-  Err e;
-  for (size_t i = 0; i < a.size(); ++i) {
-    const double d = (a[i] - b[i]).norm();
-    e.rms += d * d;
-    e.max = std::max(e.max, d);
-  }
-  e.rms = std::sqrt(e.rms / static_cast<double>(a.size()));
-  return e;
-}
 
 // One shared scene and set-up: rendering is the slow part.
 struct Fixture {
@@ -68,7 +61,7 @@ TEST(MfRefinement, ClicksWithin3PxConvergeToTheTrueCorners) {
   auto& f = fixture();
   const RefinedMfs r = refineMfs(f.init.left, f.clicks, MfRefinementOptions{});
   for (bool ok : r.refined) EXPECT_TRUE(ok);
-  const Err before = errors(f.clicks, f.init.mf_left), after = errors(r.points, f.init.mf_left);
+  const PointErrors before = pointErrors(f.clicks, f.init.mf_left), after = pointErrors(r.points, f.init.mf_left);
   std::printf("MF refinement (CamL): clicks %.2f px RMS -> %.3f px RMS, max %.3f px\n", before.rms,
               after.rms, after.max);
   EXPECT_LT(after.rms, 0.45);
@@ -123,7 +116,7 @@ TEST(Setup, ProducesStereoMfsAnd3dCloseToTruth) {
   ASSERT_TRUE(rep.ok()) << rep.message();
   const auto& d = rep->data;
   ASSERT_EQ(d.mfCount(), 10);
-  const Err el = errors(d.mf_left, f.init.mf_left), er = errors(d.mf_right, f.init.mf_right);
+  const PointErrors el = pointErrors(d.mf_left, f.init.mf_left), er = pointErrors(d.mf_right, f.init.mf_right);
   double ex = 0, ey = 0, ez = 0;
   for (int i = 0; i < 10; ++i) {
     const Vec3 e = d.mf_3d.col(i) - f.init.mf_3d.col(i);
@@ -243,7 +236,7 @@ TEST(Reinitialization, MfsWithin06PxRmsOverTheArrivalGrid) {
       auto r = reinitialize(init, f.scene.rig(), fr.left, fr.right);
       ASSERT_TRUE(r.ok()) << theta << " deg, " << dz << " m: " << r.message();
       ASSERT_EQ(r->mf_left.size(), 10u);
-      const Err el = errors(r->mf_left, fr.mf_left), er = errors(r->mf_right, fr.mf_right);
+      const PointErrors el = pointErrors(r->mf_left, fr.mf_left), er = pointErrors(r->mf_right, fr.mf_right);
       std::printf("re-init theta %+5.1f dz %+5.2f: CamL %.3f px RMS (max %.3f), CamR %.3f px RMS (max %.3f)\n",
                   theta, dz, el.rms, el.max, er.rms, er.max);
       EXPECT_LE(el.rms, 0.6) << theta << " deg, " << dz << " m";

@@ -25,10 +25,14 @@
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
+#include "tests/engine/tracking/point_errors.h"
 #include "tests/engine/tracking/sim_test_support.h"
 
 namespace pm {
 namespace {
+
+using test::PointErrors;
+using test::pointErrors;
 
 namespace fs = std::filesystem;
 
@@ -44,17 +48,6 @@ bool simAvailable() {
   return std::system(cmd.c_str()) == 0;
 }
 
-struct Rms { double rms = 0, max = 0; };
-Rms err(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
-  Rms r;
-  for (size_t i = 0; i < a.size(); ++i) {
-    const double d = (a[i] - b[i]).norm();
-    r.rms += d * d;
-    r.max = std::max(r.max, d);
-  }
-  r.rms = std::sqrt(r.rms / static_cast<double>(a.size()));
-  return r;
-}
 
 Expected<InitializationData> setupFrom(const Dataset& ds) { return test::setupFromDataset(ds); }
 
@@ -74,7 +67,7 @@ TEST_F(SimAcceptance, DoorCleanSetupAndDetection) {
   ASSERT_TRUE(truth.ok()) << truth.message();
   auto init = setupFrom(*ds);
   ASSERT_TRUE(init.ok()) << init.message();
-  const Rms el = err(init->mf_left, truth->init.mf_left), er = err(init->mf_right, truth->init.mf_right);
+  const PointErrors el = pointErrors(init->mf_left, truth->init.mf_left), er = pointErrors(init->mf_right, truth->init.mf_right);
   std::printf("sim door-clean set-up: CamL %.3f px RMS (max %.3f), CamR %.3f px RMS (max %.3f)\n", el.rms,
               el.max, er.rms, er.max);
   // The simulator's MFs are the skin-level rims of 16-20 mm deep recesses; the recess wall seen
@@ -167,7 +160,7 @@ struct Arrival {
   std::optional<Dataset> ds;
   std::optional<Truth> truth;
   std::optional<InitializationData> init;
-  Rms setup_left, setup_right;
+  PointErrors setup_left, setup_right;
 };
 
 Arrival arrival(double yaw, double dz_cm, const std::string& name) {
@@ -181,8 +174,8 @@ Arrival arrival(double yaw, double dz_cm, const std::string& name) {
   if (!ds || !truth) return a;
   auto init = setupFrom(*ds);
   if (!init) return a;
-  a.setup_left = err(init->mf_left, truth->init.mf_left);
-  a.setup_right = err(init->mf_right, truth->init.mf_right);
+  a.setup_left = pointErrors(init->mf_left, truth->init.mf_left);
+  a.setup_right = pointErrors(init->mf_right, truth->init.mf_right);
   a.ds = std::move(*ds);
   a.truth = std::move(*truth);
   a.init = std::move(*init);
@@ -215,8 +208,8 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
   auto re = reinitialize(init, ds.sspme, *l, *r, opt);
   ASSERT_TRUE(re.ok()) << name << ": " << re.message();
   const auto& tf = a.truth->frames[k];
-  const Rms el = err(re->mf_left, tf.pose.mf_left), er = err(re->mf_right, tf.pose.mf_right);
-  const Rms gl = err(re->registered_left, tf.pose.mf_left), gr = err(re->registered_right, tf.pose.mf_right);
+  const PointErrors el = pointErrors(re->mf_left, tf.pose.mf_left), er = pointErrors(re->mf_right, tf.pose.mf_right);
+  const PointErrors gl = pointErrors(re->registered_left, tf.pose.mf_left), gr = pointErrors(re->registered_right, tf.pose.mf_right);
   // Where the set-up's MFs go under the true init -> frame motion (their own 3D, exact motion).
   std::vector<Vec2> pl, pr;
   for (int i = 0; i < init.mfCount(); ++i) {
@@ -224,7 +217,7 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
     pl.push_back(ds.sspme.left.project(ds.sspme.right_to_left.apply(X)));
     pr.push_back(ds.sspme.right.project(X));
   }
-  const Rms cl = err(re->mf_left, pl), cr = err(re->mf_right, pr);
+  const PointErrors cl = pointErrors(re->mf_left, pl), cr = pointErrors(re->mf_right, pr);
   std::printf("sim re-init %-14s: vs truth CamL %.3f (max %.3f) CamR %.3f (max %.3f) px RMS; set-up CamL "
               "%.3f CamR %.3f; registration CamL %.2f (max %.2f) CamR %.2f (max %.2f); vs moved set-up MFs "
               "CamL %.3f CamR %.3f\n",
@@ -316,7 +309,7 @@ TEST_F(SimAcceptance, ReinitializationWithMfsHidden) {
     const auto& want = v == 0 ? tf.pose.mf_left : tf.pose.mf_right;
     const auto& pred = v == 0 ? re->predicted_left : re->predicted_right;
     const auto& hide = v == 0 ? hide_l : hide_r;
-    const Rms setup = v == 0 ? a.setup_left : a.setup_right;
+    const PointErrors setup = v == 0 ? a.setup_left : a.setup_right;
     std::vector<Vec2> vis_got, vis_want;
     for (int i = 0; i < n; ++i) {
       const double e = (got[i] - want[i]).norm();
@@ -332,7 +325,7 @@ TEST_F(SimAcceptance, ReinitializationWithMfsHidden) {
         EXPECT_LE(e, opt.refinement_max_shift_px) << "visible MF " << i << " view " << v;
       }
     }
-    const Rms ev = err(vis_got, vis_want);
+    const PointErrors ev = pointErrors(vis_got, vis_want);
     std::printf("occluded re-init %s: visible MFs %.3f px RMS (max %.3f), set-up %.3f\n", v == 0 ? "CamL" : "CamR",
                 ev.rms, ev.max, setup.rms);
     EXPECT_LE(ev.rms, std::max(kReinitAcceptancePx, setup.rms + kReinitOverSetupPx));
