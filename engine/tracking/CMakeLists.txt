@@ -21,6 +21,7 @@ target_sources(pm_engine PRIVATE
 )
 # tracking, results, evaluation
 target_sources(pm_engine PRIVATE
+  lk_brightness_change.cpp
   lk_tracker.cpp
   coarse_supervisor.cpp
   stereo_measurement.cpp

@@ -1,8 +1,10 @@
 #include "engine/tracking/lk_tracker.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/video/tracking.hpp>
+
 
 namespace pm {
 
@@ -22,6 +24,7 @@ LkTrack trackLk(const FramePyramid& previous, const FramePyramid& current,
   out.position = from;
   out.ok.assign(n, false);
   out.residual.assign(n, std::numeric_limits<double>::infinity());
+  out.brightness.assign(n, BrightnessChange{});
   if (n == 0 || previous.empty() || current.empty()) return out;
 
   std::vector<cv::Point2f> p0, p1;
@@ -53,9 +56,27 @@ LkTrack trackLk(const FramePyramid& previous, const FramePyramid& current,
     if (status[k] && inside) {
       out.position[i] = q;
       out.ok[i] = residual <= options.residual_gate;
+      if (options.brightness_change)
+        out.brightness[i] = fitBrightnessChange(previous.levels[0], current.levels[0], from[i], q, options);
     }
   }
   return out;
+}
+
+std::vector<size_t> applyBrightnessChanges(LkTrack& left, LkTrack& right, const TrackingLkOptions& options) {
+  std::vector<size_t> changed;
+  const size_t n = std::min({left.brightness.size(), right.brightness.size(), left.position.size(),
+                             right.position.size()});
+  for (size_t i = 0; i < n; ++i) {
+    if (!brightnessChangesAgree(left.brightness[i], right.brightness[i], options)) continue;
+    for (LkTrack* t : {&left, &right}) {
+      t->position[i] = t->brightness[i].position;
+      t->residual[i] = t->brightness[i].residual;
+      t->ok[i] = t->residual[i] <= options.residual_gate;
+    }
+    changed.push_back(i);
+  }
+  return changed;
 }
 
 }  // namespace pm

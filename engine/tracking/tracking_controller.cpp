@@ -1,5 +1,6 @@
 #include "engine/tracking/tracking_controller.h"
 
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -141,10 +142,13 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
     }
   }
   const bool use_guess = options_.supervision && options_.lk.predict_from_previous_motion;
+  TrackingLkOptions lk_options = options_.lk;
+  lk_options.brightness_change = options_.supervision && options_.lk.brightness_change;  // plain LK: the thesis'
   LkTrack lk[2];
   for (int v = 0; v < 2; ++v)
     lk[v] = trackLk(pyramid_[v], cur[v], *prev[v], use_guess ? predicted[v] : std::vector<Vec2>{},
-                    options_.lk);
+                    lk_options);
+  const std::vector<size_t> relit = applyBrightnessChanges(lk[0], lk[1], lk_options);
 
   TrackedFrame out;
   for (int v = 0; v < 2; ++v) {
@@ -157,6 +161,14 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
       }
     (v == 0 ? out.lk_lost_left : out.lk_lost_right) = lost;
   }
+  for (const size_t i : relit)
+    for (int v = 0; v < 2; ++v) {
+      const BrightnessChange& b = lk[v].brightness[i];
+      char detail[96];
+      std::snprintf(detail, sizeof detail, "brightness %+.1f grey (gain %.3f), residual %d", b.change_grey,
+                    b.gain, int(b.residual));
+      out.events.push_back({"lk_brightness_change", View(v), int(i), detail});
+    }
 
   MfSet set;
   if (!options_.supervision) {

@@ -21,6 +21,24 @@ struct TrackingLkOptions {
   // Go beyond the thesis: start LK at the position predicted by the previous inter-frame motion
   // (supervised mode only). Keeps LK's search short at low frame rates.
   bool predict_from_previous_motion = true;
+  // Our addition (supervised mode only; lk_brightness_change.h): after pyramidal LK, each MF's
+  // 7x7 window is refitted at full resolution with a brightness offset or gain; that fit replaces
+  // LK's (and its residual goes through the residual gate) only where (1) in each view the SSD
+  // drop passes a likelihood-ratio test at the sensor noise, drop > brightness_change_chi2 x 2
+  // noise_sigma_grey^2 (2 sigma^2: the difference of two noisy frames), and (2) CamL and CamR see
+  // the same change within sqrt(brightness_change_chi2) standard errors (an occluder does not).
+  // door-light seed 1, per frame from the true MFs: plain LK errs up to 1.5-2.2 px where the
+  // lighting moves a window's mean by 5-11 grey levels, the fit 0.02-0.6 px.
+  bool brightness_change = true;
+  // Sensor noise, grey levels (the simulator's noise.sigma default, docs/simulator.md; the ~0.2 px
+  // LK error of issue 5 assumes it). A real SSPME: the std of two frames of a still scene / sqrt 2.
+  double noise_sigma_grey = 2.0;
+  // Chi-square, 1 degree of freedom, 0.1 % false-alarm rate (3.29 standard errors): noise alone
+  // passes either test once in a thousand windows.
+  double brightness_change_chi2 = 10.83;
+  // The fit corrects LK's bias; one that moves the window by more than half LK's 7x7 window no
+  // longer matches the content LK matched, so it is not used.
+  double brightness_change_max_shift_px = 3.0;
   // Our addition: LK runs on gain/offset-normalized frames, (I - mean) / max(std, floor) over a
   // normalize_window_px square, re-centred on grey 128 at normalize_scale grey levels per std.
   // LK's brightness-constancy assumption breaks under a global dimming or a local lamp (door-

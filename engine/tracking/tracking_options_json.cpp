@@ -57,6 +57,10 @@ Fields<TrackingLkOptions> lkFields() {
       .add("max_iterations", &TrackingLkOptions::max_iterations)
       .add("epsilon_px", &TrackingLkOptions::epsilon_px)
       .add("predict_from_previous_motion", &TrackingLkOptions::predict_from_previous_motion)
+      .add("brightness_change", &TrackingLkOptions::brightness_change)
+      .add("noise_sigma_grey", &TrackingLkOptions::noise_sigma_grey)
+      .add("brightness_change_chi2", &TrackingLkOptions::brightness_change_chi2)
+      .add("brightness_change_max_shift_px", &TrackingLkOptions::brightness_change_max_shift_px)
       .add("normalize_window_px", &TrackingLkOptions::normalize_window_px)
       .add("normalize_floor_grey", &TrackingLkOptions::normalize_floor_grey)
       .add("normalize_scale", &TrackingLkOptions::normalize_scale);

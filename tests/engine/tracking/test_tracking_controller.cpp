@@ -95,21 +95,21 @@ TEST(TrackingController, CleanSequenceStaysOnTheMfs) {
   EXPECT_LT(e.motion_t.rmse_norm, 3e-3);
 }
 
-// A global dimming of 6% per frame (to 52% at frame 8): LK on gain/offset-normalized frames
-// (lk.normalize_window_px) stays on the MFs as on a clean sequence, within the clean test's
-// tolerances.
-TEST(TrackingController, NormalizedLkFollowsTheMfsThroughADimming) {
+// A global dimming of 6% per frame (to 52% at frame 8): with the brightness check of LK
+// (lk.brightness_change, on by default) the tracker stays on the MFs as on a clean sequence, within
+// the clean test's tolerances; LK on raw intensities alone follows the dimming.
+TEST(TrackingController, BrightnessCheckFollowsTheMfsThroughADimming) {
   test::SyntheticScene a(1), b(1);
-  TrackingOptions normalized;
-  normalized.lk.normalize_window_px = 21;
-  const RunErrors n = run(a, normalized, 8, {}, -0.06);
-  const RunErrors raw = run(b, TrackingOptions{}, 8, {}, -0.06);
-  std::printf("dimming: normalized 2D RMSE %.3f px (max %.3f), Z %.2f mm; raw %.3f px (max %.3f), Z %.2f mm\n",
-              n.rmse_2d, n.max_2d_visible, 1e3 * n.e3d.rmse.z(), raw.rmse_2d, raw.max_2d_visible, 1e3 * raw.e3d.rmse.z());
-  EXPECT_EQ(n.min_mf_count, a.mfCount());
-  EXPECT_LT(n.rmse_2d, 0.4);
-  EXPECT_LT(n.max_2d_visible, 1.2);
-  EXPECT_LT(n.e3d.rmse.z(), 6e-3);
+  TrackingOptions raw_only;
+  raw_only.lk.brightness_change = false;
+  const RunErrors c = run(a, TrackingOptions{}, 8, {}, -0.06);
+  const RunErrors raw = run(b, raw_only, 8, {}, -0.06);
+  std::printf("dimming: brightness check 2D RMSE %.3f px (max %.3f), Z %.2f mm; raw %.3f px (max %.3f), Z %.2f mm\n",
+              c.rmse_2d, c.max_2d_visible, 1e3 * c.e3d.rmse.z(), raw.rmse_2d, raw.max_2d_visible, 1e3 * raw.e3d.rmse.z());
+  EXPECT_EQ(c.min_mf_count, a.mfCount());
+  EXPECT_LT(c.rmse_2d, 0.4);
+  EXPECT_LT(c.max_2d_visible, 1.2);
+  EXPECT_LT(c.e3d.rmse.z(), 6e-3);
   // Raw intensities break LK's brightness constancy here (measured 8 px RMSE, 25 px max).
   EXPECT_GT(raw.max_2d_visible, 2.5) << "the dimming does not disturb raw LK: the test is too easy";
 }
