@@ -9,6 +9,7 @@
 #include <map>
 #include <tuple>
 #include <chrono>
+#include <ctime>
 #include <memory>
 #include <optional>
 
@@ -56,12 +57,13 @@ struct Runner {
   int next = 0;
 };
 
-void trackOneFrame(benchmark::State& st, double scale, int n, bool supervision) {
+void trackOneFrame(benchmark::State& st, double scale, int n, bool supervision, bool brightness_check = true) {
   const Sequence& seq = sequence(scale, n);
-  static std::map<std::tuple<int, int, bool>, Runner> runners;
-  Runner& r = runners[{int(scale * 1000), n, supervision}];
+  static std::map<std::tuple<int, int, bool, bool>, Runner> runners;
+  Runner& r = runners[{int(scale * 1000), n, supervision, brightness_check}];
   pm::TrackingOptions o;
   o.supervision = supervision;
+  o.lk.brightness_change = brightness_check;
   if (!r.ctl || r.next >= kFrames) {
     const SceneFrame& f0 = seq.frames[0];
     auto c = pm::TrackingController::create(seq.scene->rig(), {f0.left, f0.right, f0.mf_left, f0.mf_right}, o);
@@ -87,6 +89,10 @@ double p99(const std::vector<double>& v) {
 
 void BM_TrackFrame_Supervised(benchmark::State& st) { trackOneFrame(st, 1.0, int(st.range(0)), true); }
 void BM_TrackFrame_PlainLk(benchmark::State& st) { trackOneFrame(st, 1.0, int(st.range(0)), false); }
+// The same without LK's brightness-change check (lk_brightness_change.h): its cost.
+void BM_TrackFrame_Supervised_NoBrightnessCheck(benchmark::State& st) {
+  trackOneFrame(st, 1.0, int(st.range(0)), true, false);
+}
 void BM_TrackFrame_Supervised_1392x1040(benchmark::State& st) {
   trackOneFrame(st, 2.175, int(st.range(0)), true);
 }
@@ -124,6 +130,36 @@ void BM_SupervisionRatio_640x480_10MF(benchmark::State& st) {
   st.counters["ratio"] = sup / plain;
 }
 
+// Supervised with the brightness-change check over supervised without it, interleaved in the
+// same run (the check's cost; lk_brightness_change.h).
+// Thread CPU time, ms: the 2 cores are shared, wall time is inflated by other processes.
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
+}
+
+// Supervised with the brightness-change check over supervised without it, interleaved in the
+// same run, thread CPU time (the check's cost; lk_brightness_change.h).
+void BM_BrightnessCheckRatio_640x480(benchmark::State& st) {
+  const Sequence& seq = sequence(1.0, int(st.range(0)));
+  double on = 0, off = 0;
+  for (auto _ : st) {
+    for (int mode = 0; mode < 2; ++mode) {
+      pm::TrackingOptions o;
+      o.lk.brightness_change = mode == 0;
+      const SceneFrame& f0 = seq.frames[0];
+      auto c = pm::TrackingController::create(seq.scene->rig(), {f0.left, f0.right, f0.mf_left, f0.mf_right}, o);
+      const double t0 = cpuMs();
+      for (int k = 1; k < kFrames; ++k) benchmark::DoNotOptimize(c->track(seq.frames[size_t(k)].left, seq.frames[size_t(k)].right));
+      (mode == 0 ? on : off) += cpuMs() - t0;
+    }
+  }
+  st.counters["check_cpu_ms_per_frame"] = on / double(st.iterations()) / (kFrames - 1);
+  st.counters["no_check_cpu_ms_per_frame"] = off / double(st.iterations()) / (kFrames - 1);
+  st.counters["ratio"] = on / off;
+}
+
 #define PER_FRAME(b) \
   b->Iterations(1)->Repetitions(200)->ReportAggregatesOnly(true)->Unit(benchmark::kMillisecond) \
    ->ComputeStatistics("p99", [](const std::vector<double>& v) { return p99(v); })
@@ -132,8 +168,10 @@ void BM_SupervisionRatio_640x480_10MF(benchmark::State& st) {
 
 PER_FRAME(BENCHMARK(BM_TrackFrame_Supervised)->Arg(10)->Arg(20)->Arg(40));
 PER_FRAME(BENCHMARK(BM_TrackFrame_PlainLk)->Arg(10)->Arg(20)->Arg(40));
+PER_FRAME(BENCHMARK(BM_TrackFrame_Supervised_NoBrightnessCheck)->Arg(10)->Arg(40));
 PER_FRAME(BENCHMARK(BM_TrackFrame_Supervised_1392x1040)->Arg(10));
 BENCHMARK(BM_PyramidPair_640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SupervisionRatio_640x480_10MF)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_BrightnessCheckRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 BENCHMARK_MAIN();

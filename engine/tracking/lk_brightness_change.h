@@ -9,7 +9,7 @@
 // one photometric parameter (a brightness offset, or a gain), and that fit replaces LK's only
 // where the data show a change of the panel's lighting:
 //  1. in each view, a likelihood-ratio test of "shift + photometric term" against "shift only"
-//     at the sensor noise (the SSD drop exceeds chi2(1) x 2 sigma^2);
+//     (LK's own result) at the sensor noise (the SSD drop exceeds chi2(1) x 2 sigma^2);
 //  2. across the views: the same MF's change must agree in CamL and CamR within the two
 //     estimates' noise. Light falling on the dull panel changes its radiance the same way for
 //     both cameras; an occluder (robot at ~2.7 m, people at 1.7-2.5 m, panel at 3.1 m) sits
@@ -37,7 +37,7 @@ struct BrightnessChange {
   double change_grey = 0;      // current - previous mean brightness of the window
   double change_sigma_grey = 0;  // its standard error at the sensor noise
   double gain = 1;             // the gain model's gain; 1 where the offset model fitted better
-  double ssd_reduction = 0;    // SSD(shift only) - SSD(shift + photometric term), grey^2
+  double ssd_reduction = 0;    // SSD at LK's result - SSD(shift + photometric term), grey^2
   double threshold = 0;        // test 1's threshold on ssd_reduction, grey^2
   double residual = 0;         // sum |difference| over the window after the photometric term
 };

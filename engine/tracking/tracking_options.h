@@ -39,18 +39,16 @@ struct TrackingLkOptions {
   // The fit corrects LK's bias; one that moves the window by more than half LK's 7x7 window no
   // longer matches the content LK matched, so it is not used.
   double brightness_change_max_shift_px = 3.0;
-  // Our addition: LK runs on gain/offset-normalized frames, (I - mean) / max(std, floor) over a
-  // normalize_window_px square, re-centred on grey 128 at normalize_scale grey levels per std.
-  // LK's brightness-constancy assumption breaks under a global dimming or a local lamp (door-
-  // light: MFs drifted 0.4-1 px per frame into a 10 px error while the rigid fit followed them);
-  // a change of gain and offset that is smooth over the window cancels in the normalized image.
-  // Suggested window: the 21-px MF patch of 4.2.4 (3x LK's 7x7 window); the floor keeps flat,
-  // noisy skin from being amplified (4x the sigma-2 noise). OFF by default (0 = raw intensities,
-  // the thesis): with 21 px, seed 1, door-light goes from 3.4/10.3 to 0.58/1.27 px (2D RMSE/max)
-  // and door-all from 9.8/16.3 to 0.74/1.69 px, the other scenarios within 0.1 px, but the
-  // synthetic occluder test (test_tracking_controller) then leaves a ~2 px CamR bias after the
-  // occluder has passed (3D Z RMSE 14.6 mm > 10 mm): the occluder's edge changes the window's
-  // mean and std 10 px before it reaches the LK window. Not understood further yet.
+  // Alternative (off; brightness_change is the default answer to lighting changes): LK runs on
+  // gain/offset-normalized frames, (I - mean) / max(std, floor) over a normalize_window_px square,
+  // re-centred on grey 128 at normalize_scale grey levels per std. Why it is not the default:
+  // the normalization is a band-pass that removes all structure coarser than its window, so the
+  // upper levels of the 7-level pyramid hold amplified noise, and OpenCV's LK iterates at every
+  // level even from a good initial guess. From the true MFs on door-clean seed 1 (21 px window),
+  // 12 of 400 frame-to-frame tracks end on the neighbouring flange corner (21 px) or diverge
+  // (230-320 px), raw LK none; its residuals are 2-4x the raw ones, so the 350 gate rejects good
+  // tracks. On door-all seed 2's first tracked frame (7 MFs hidden, no previous motion) that lost
+  // every visible MF: 30.7 px. 0 = raw intensities (the thesis).
   int normalize_window_px = 0;
   double normalize_floor_grey = 8.0;
   double normalize_scale = 32.0;   // +-4 std fit in 8 bits

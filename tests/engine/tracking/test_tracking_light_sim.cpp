@@ -82,10 +82,10 @@ class LightingSim : public ::testing::Test {
 };
 
 // Every MF is visible in door-light, so issue 5's visible-MF bound applies to all of them:
-// 2D max <= 2.5 px, 3D RMSE <= 3 mm in X and Y, <= 10 mm in Z. Without the brightness-offset
+// 2D max <= 2.5 px, 3D RMSE <= 3 mm in X and Y, <= 10 mm in Z. Without the brightness-change
 // check (lk.brightness_change = false, LK on raw intensities as in the thesis) LK follows the
 // lighting: the same run must then break the 2D bound, or the scene does not test the fix.
-TEST_F(LightingSim, BrightnessOffsetCheckKeepsTheMfsThroughTheLightingChange) {
+TEST_F(LightingSim, BrightnessCheckKeepsTheMfsThroughTheLightingChange) {
   const std::string dir = test::renderSim("pm_light_sim", "door-light", "door-light", "", 9);
   ASSERT_FALSE(dir.empty()) << "panelmark sim failed";
   const LightRun with = trackFromTruth(dir, TrackingOptions{});
@@ -93,8 +93,8 @@ TEST_F(LightingSim, BrightnessOffsetCheckKeepsTheMfsThroughTheLightingChange) {
   off.lk.brightness_change = false;
   const LightRun without = trackFromTruth(dir, off);
   ASSERT_TRUE(with.ok && without.ok);
-  std::printf("door-light frames 1-8: with the offset check 2D RMSE %.2f px, max %.2f px, 3D RMSE %.1f/%.1f/%.1f mm, "
-              "%d offset events; without %.2f px, max %.2f px, Z %.1f mm\n",
+  std::printf("door-light frames 1-8: with the brightness check 2D RMSE %.2f px, max %.2f px, 3D RMSE %.1f/%.1f/%.1f mm, "
+              "%d brightness events; without %.2f px, max %.2f px, Z %.1f mm\n",
               with.rmse_2d, with.max_2d, 1e3 * with.e3d.rmse.x(), 1e3 * with.e3d.rmse.y(),
               1e3 * with.e3d.rmse.z(), with.offset_events, without.rmse_2d, without.max_2d,
               1e3 * without.e3d.rmse.z());
