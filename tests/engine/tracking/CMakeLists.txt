@@ -36,7 +36,7 @@ panelmark_test(test_mf_vote_search
   LIBS pm_engine
   LABELS engine tracking)
 # The tracker through the simulator's lighting change (door-light, 9 frames, started from truth):
-# the brightness-offset check of LK against raw LK.
+# the brightness-change check of LK against raw LK.
 panelmark_test(test_tracking_light_sim
   SOURCES test_tracking_light_sim.cpp
   LIBS pm_engine
