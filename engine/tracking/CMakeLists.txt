@@ -3,6 +3,7 @@ target_sources(pm_engine PRIVATE
   # set-up, detection, re-initialization
   mf_refinement.cpp
   corner_edge_refinement.cpp
+  stereo_corner_refinement.cpp
   topology_buffers.cpp
   lk_registration.cpp
   coarse_gate.cpp

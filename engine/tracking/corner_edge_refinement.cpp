@@ -229,16 +229,61 @@ std::vector<Line> separatedLines(const std::vector<Edgel>& es, std::vector<Line>
 // blurred step a + b * Phi((n . p - d) / s) (Gauss-Newton on angle, offset, a, b, s; Huber
 // weights against clutter). Unlike the gradient ridge this uses every pixel's intensity and
 // has no sampling bias. Returns false (line unchanged) when the fit is not sound.
-bool fitStepModel(const cv::Mat& grey, Line& line, const std::vector<Edgel>& es, const std::vector<Line>& others,
-                  const CornerEdgeOptions& o) {
+// The inliers' extent along the line (tangent (-n.y, n.x)).
+void extentOf(const std::vector<Edgel>& es, const Line& line, double& lo, double& hi) {
   const Vec2 t0(-line.n.y(), line.n.x());
-  double lo = std::numeric_limits<double>::max(), hi = std::numeric_limits<double>::lowest();
-  Vec2 p0 = Vec2::Zero();
+  lo = std::numeric_limits<double>::max();
+  hi = std::numeric_limits<double>::lowest();
   for (int k : line.inliers) {
     lo = std::min(lo, t0.dot(es[k].p));
     hi = std::max(hi, t0.dot(es[k].p));
-    p0 += es[k].p;
   }
+}
+
+// Follows the edge of `line` beyond its inliers on the arm's side (away from the corner c), one
+// pixel at a time, while a gradient ridge of its polarity stays within inlier_px of the line with
+// at least arm_min_gradient_ratio of the inliers' mean magnitude (gaps of up to arm_max_gap_px
+// allowed), up to arm_length_px from c. Moves the arm-side end of [lo, hi] to where it stops.
+void traceArm(const Gradient& g, const Line& line, const std::vector<Edgel>& es, const Vec2& c,
+              const CornerEdgeOptions& o, double& lo, double& hi) {
+  if (line.inliers.empty()) return;
+  const Vec2 t(-line.n.y(), line.n.x());
+  double mean_m = 0.0, mean_t = 0.0;
+  for (int k : line.inliers) { mean_m += es[k].m; mean_t += t.dot(es[k].p); }
+  mean_m /= static_cast<double>(line.inliers.size());
+  mean_t /= static_cast<double>(line.inliers.size());
+  const double tc = t.dot(c);
+  const double side = mean_t >= tc ? 1.0 : -1.0;
+  const double ridge_min = std::max(o.min_gradient, o.arm_min_gradient_ratio * mean_m);
+  const double cos_tol = std::cos(o.orientation_tol_deg * kPi / 180.0);
+  double end = side > 0 ? hi : lo, last = end;
+  for (int k = 1; std::abs(end + side * k - tc) <= o.arm_length_px; ++k) {
+    const double s = end + side * k;
+    const Vec2 foot = line.d * line.n + s * t;
+    double best = -1.0, best_delta = 0.0;
+    for (double delta = -o.inlier_px; delta <= o.inlier_px + 1e-9; delta += 0.125) {
+      const double m = g.magAt(foot.x() + delta * line.n.x(), foot.y() + delta * line.n.y());
+      if (m > best) { best = m; best_delta = delta; }
+    }
+    if (best < 0) break;  // the gradient patch ends here
+    bool ok = best >= ridge_min;
+    if (ok) {
+      const Vec2 q = foot + best_delta * line.n;
+      const int i = static_cast<int>(std::lround(q.x())) - g.origin.x, j = static_cast<int>(std::lround(q.y())) - g.origin.y;
+      const Vec2 gr(g.gx.at<float>(j, i), g.gy.at<float>(j, i));
+      ok = gr.norm() > 0 && line.n.dot(gr) / gr.norm() >= cos_tol;
+    }
+    if (ok) last = s;
+    else if (std::abs(s - last) > o.arm_max_gap_px) break;
+  }
+  (side > 0 ? hi : lo) = last;
+}
+
+bool fitStepModel(const cv::Mat& grey, Line& line, const std::vector<Edgel>& es, const std::vector<Line>& others,
+                  const CornerEdgeOptions& o, double lo, double hi) {
+  const Vec2 t0(-line.n.y(), line.n.x());
+  Vec2 p0 = Vec2::Zero();
+  for (int k : line.inliers) p0 += es[k].p;
   if (line.inliers.empty()) return false;
   p0 /= static_cast<double>(line.inliers.size());
   p0 -= (line.n.dot(p0) - line.d) * line.n;  // on the line
@@ -274,15 +319,21 @@ bool fitStepModel(const cv::Mat& grey, Line& line, const std::vector<Edgel>& es,
     a = sa / na;
     b = sb / nb - a;
   }
+  // On a long arm the plateaus may drift along the edge (shading of the curved skin, a lamp's
+  // fall-off): then a and b vary linearly along it (a1, b1 per 10 px), else they are constants.
+  const bool drift = o.arm_length_px > o.outer_radius_px;
+  double a1 = 0.0, b1 = 0.0;
+  std::vector<double> tau(px.size());
+  for (size_t i = 0; i < px.size(); ++i) tau[i] = t0.dot(px[i]) / 10.0;
   std::vector<double> r(px.size());
   for (int it = 0; it < 15; ++it) {
     const Vec2 n(std::cos(phi), std::sin(phi)), dn(-std::sin(phi), std::cos(phi));
-    Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
+    Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
+    Eigen::Matrix<double, 7, 1> g = Eigen::Matrix<double, 7, 1>::Zero();
     for (size_t i = 0; i < px.size(); ++i) {
       const double u = (n.dot(px[i]) - e) / s;
       const double Phi = 0.5 * std::erfc(-u / std::sqrt(2.0));
-      r[i] = val[i] - (a + b * Phi);
+      r[i] = val[i] - (a + a1 * tau[i] + (b + b1 * tau[i]) * Phi);
     }
     std::vector<double> ar(r.size());
     for (size_t i = 0; i < r.size(); ++i) ar[i] = std::abs(r[i]);
@@ -292,16 +343,19 @@ bool fitStepModel(const cv::Mat& grey, Line& line, const std::vector<Edgel>& es,
       const double u = (n.dot(px[i]) - e) / s;
       const double Phi = 0.5 * std::erfc(-u / std::sqrt(2.0));
       const double phid = std::exp(-0.5 * u * u) / std::sqrt(2.0 * kPi);
-      Eigen::Matrix<double, 5, 1> J;
-      J << b * phid * dn.dot(px[i]) / s, -b * phid / s, 1.0, Phi, -b * phid * u / s;
+      const double bb = b + b1 * tau[i];
+      Eigen::Matrix<double, 7, 1> J;
+      J << bb * phid * dn.dot(px[i]) / s, -bb * phid / s, 1.0, Phi, -bb * phid * u / s,
+          drift ? tau[i] : 0.0, drift ? Phi * tau[i] : 0.0;
       const double wt = std::abs(r[i]) <= k ? 1.0 : k / std::abs(r[i]);
       H += wt * J * J.transpose();
       g += wt * J * r[i];
     }
+    if (!drift) H(5, 5) = H(6, 6) = 1.0;
     H.diagonal() *= 1.0 + 1e-3;
-    const Eigen::Matrix<double, 5, 1> step = H.ldlt().solve(g);
+    const Eigen::Matrix<double, 7, 1> step = H.ldlt().solve(g);
     if (!step.allFinite()) return false;
-    phi += step(0); e += step(1); a += step(2); b += step(3); s += step(4);
+    phi += step(0); e += step(1); a += step(2); b += step(3); s += step(4); a1 += step(5); b1 += step(6);
     if (s < 0.3 || s > 3.0 || std::abs(e) > 1.0 || std::abs(phi - phi0) > 0.2) return false;
     if (std::abs(step(1)) < 1e-4 && std::abs(step(0)) < 1e-5) break;
   }
@@ -322,6 +376,9 @@ CornerEdgeResult refineCornerByEdges(const cv::Mat& grey, const Vec2& start, con
     return r;
   }
   const int half = static_cast<int>(std::ceil(o.outer_radius_px + o.max_shift_px)) + 3;
+  // The arms' gradient patch (only when arms are traced; a corner too close to the image border
+  // for it keeps the annulus' support).
+  const int arm_half = static_cast<int>(std::ceil(std::max(o.arm_length_px, o.outer_radius_px) + o.max_shift_px)) + 3;
   const double min_sin = std::sin(o.min_angle_deg * kPi / 180.0);
   Vec2 c = start;
   for (int it = 0; it < std::max(1, o.iterations); ++it) {
@@ -359,7 +416,11 @@ CornerEdgeResult refineCornerByEdges(const cv::Mat& grey, const Vec2& start, con
         std::vector<Line> others;
         for (const auto& l : lines)
           if (&l != (k == 0 ? first : second)) others.push_back(l);
-        fitStepModel(grey, fitted[k], es, others, o);
+        double lo = 0.0, hi = 0.0;
+        extentOf(es, fitted[k], lo, hi);
+        if (o.arm_length_px > o.outer_radius_px)
+          if (const auto ga = gradientAround(grey, c, arm_half)) traceArm(*ga, fitted[k], es, c, o, lo, hi);
+        fitStepModel(grey, fitted[k], es, others, o, lo, hi);
       }
     Eigen::Matrix2d A;
     A << fitted[0].n.transpose(), fitted[1].n.transpose();

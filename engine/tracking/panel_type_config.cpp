@@ -16,11 +16,14 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerEdgeOptions, enabled, oute
                                                 separation_px, step_model, strip_half_px, min_gradient,
                                                 min_gradient_ratio, inlier_px, orientation_tol_deg, min_edgels,
                                                 min_span_px, max_line_offset_px, min_angle_deg, max_shift_px,
-                                                max_through_fraction, iterations)
+                                                max_through_fraction, arm_length_px, arm_min_gradient_ratio,
+                                                arm_max_gap_px, iterations)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_level, min_distance_px,
                                                 roi_reserve_px, window_px, block_size, max_corners,
                                                 subpix_half_window, subpix_max_iterations, subpix_epsilon,
                                                 edge_intersection)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoCornerOptions, enabled, edges, lk_window_px,
+                                                lk_max_iterations, lk_epsilon, max_disagreement_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,
                                                 max_iterations, epsilon)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_px, relative_tol_px,
@@ -28,7 +31,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SignaturePatchOptions, patch_px, bdiff_ratio,
                                                 max_over_mf_roi, min_threshold_grey)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
-                                                sampson_iterations, stereo_restore_epipolar_px)
+                                                sampson_iterations, stereo_corner, stereo_restore_epipolar_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similarity_min,
                                                 arrival_camera, required_mfs,
                                                 localization_tolerance_px, max_similarity_threshold,
@@ -54,7 +57,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
                                                 consensus_robust_px,
                                                 consensus_final_inlier_px,
                                                 refinement_max_shift_px,
-                                                stereo_lk, refinement, sampson_iterations)
+                                                stereo_lk, refinement, sampson_iterations, stereo_corner)
 
 namespace {
 

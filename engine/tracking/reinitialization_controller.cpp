@@ -12,6 +12,7 @@
 #include "engine/tracking/lk_registration.h"
 #include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/mf_refinement.h"
+#include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/mf_vote_search.h"
 #include "engine/tracking/rigid_consensus.h"
 #include "engine/tracking/stereo_initialization.h"
@@ -436,6 +437,7 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
       const RefinedMfs fr = refineMfs(*gr, cp.right, o.refinement);
       pl = cp.left;
       pr = cp.right;
+      std::vector<bool> both(static_cast<size_t>(n), true);  // refined in both views
       for (int v = 0; v < 2; ++v) {
         const View view = v == 0 ? View::Left : View::Right;
         const RefinedMfs& f = v == 0 ? fl : fr;
@@ -444,12 +446,14 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
           const bool matched = v == 0 ? cp.matched_left[i] : cp.matched_right[i];
           if (!matched) {
             (v == 0 ? res.predicted_left : res.predicted_right)[i] = true;
+            both[static_cast<size_t>(i)] = false;
             continue;
           }
           const double shift = (f.points[i] - p[i]).norm();
           if (f.refined[i] && shift <= o.refinement_max_shift_px) {
             p[i] = f.points[i];
           } else {
+            both[static_cast<size_t>(i)] = false;
             std::ostringstream s;
             if (f.refined[i]) s << "nearest Shi-Tomasi corner " << shift << " px away: registered position kept";
             else s << "no Shi-Tomasi corner in the 9x9 window";
@@ -457,6 +461,7 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
           }
         }
       }
+      refineStereoCorners(*gl, *gr, pl, pr, both, o.stereo_corner, &res.events);
       // The motion again, from the refined positions (robust weights), and with a tighter check:
       // a match the refined motion does not reproduce is an occluder-biased one.
       StereoMfMatches fm{pl, pr, cp.matched_left, cp.matched_right};

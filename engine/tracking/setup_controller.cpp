@@ -6,6 +6,7 @@
 
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/signature_patch.h"
+#include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/stereo_initialization.h"
 #include "engine/tracking/topology_buffers.h"
 
@@ -63,8 +64,12 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                                &rig, o.stereo_restore_epipolar_px);
   if (!stereo) return makeError("set-up: " + stereo.message());
   rep.refined_right = stereo->refined;
+  std::vector<Vec2> mfl = left.points, mfr = stereo->right;
+  std::vector<bool> both(mfl.size());
+  for (size_t i = 0; i < both.size(); ++i) both[i] = left.refined[i] && stereo->refined[i];
+  refineStereoCorners(*il, *ir, mfl, mfr, both, o.stereo_corner, &rep.events);
   // 5.4.3.1: Sampson, twice; triangulation.
-  auto corrected = correctAndTriangulate(rig, left.points, stereo->right, o.sampson_iterations);
+  auto corrected = correctAndTriangulate(rig, mfl, mfr, o.sampson_iterations);
   if (!corrected) return makeError("set-up: " + corrected.message());
   rep.max_epipolar_before_px = corrected->max_epipolar_before_px;
 

@@ -60,6 +60,21 @@ struct CornerEdgeOptions {
   // Each edge must end at the intersection: at most this fraction of its edgels may lie beyond
   // it (noise and the separation zone allow a few; a line through a T-junction has ~half).
   double max_through_fraction = 0.2;
+  // Long arms (our addition; 0 = off): each of the two edges' step model is fitted over its
+  // whole straight arm, not only the annulus. The edge is traced beyond its annulus inliers
+  // (gradient ridge of its polarity within inlier_px of the line) up to this distance from the
+  // corner, and the plateaus may then drift linearly along it (skin shading, a lamp's fall-off).
+  // Why: on the door's bevel corners the annulus sees ~10 px of arm next to the crease and the
+  // blurred junction, where the ridge is pulled toward the skin; that tilts the fit by 2-3 deg
+  // and moves the intersection by 0.2-0.3 px noise-free. An endpoint's error falls with the
+  // support length^1.5, so as long as the edge runs straight (the window flanges: 90-200 px).
+  // Used by StereoCornerOptions (60 px); 0 here keeps the plain annulus fit.
+  double arm_length_px = 0.0;
+  // The traced ridge must keep this fraction of the inliers' mean gradient magnitude (an edge
+  // whose contrast halves has met another region: the crease's end at the band's inner corner).
+  double arm_min_gradient_ratio = 0.5;
+  // Pixels of the trace without a ridge tolerated (noise dips one or two samples at sigma 2).
+  double arm_max_gap_px = 2.0;
   // Re-centre the annulus on the intersection and fit again (the first annulus is centred on
   // the biased cornerSubPix point).
   int iterations = 2;
@@ -77,6 +92,40 @@ struct MfRefinementOptions {
   int subpix_max_iterations = 40;
   double subpix_epsilon = 0.01;  // px
   CornerEdgeOptions edge_intersection;  // after cornerSubPix; our addition (see above)
+};
+
+// Stereo-consistent corner refinement (our addition beyond 4.2.1 / 5.4.3.1;
+// stereo_corner_refinement.h). Measured on the door (refined from the truth over a whole
+// travel): cornerSubPix errs by 0.55 px per view and its disparity by 0.26 px RMS (0.15 px of it
+// view-dependent bias even without noise: the verged views see the sloping bands and the mitre
+// crease foreshortened differently, so the bias does not fully cancel); per-view edge
+// intersection halves the 2D error but its independent per-view errors raise the disparity's to
+// 0.3-0.39 px (door-clean Z 4.6 -> 13 mm). Here the two per-view edge corners are averaged
+// through a disparity measured by registering CamL's MF neighbourhood into CamR: 0.29/0.34 px
+// per view and 0.18 px of disparity error (seeds 1 and 2).
+struct StereoCornerOptions {
+  // Off by default: on the door it halves the tracked 2D error (door-clean seeds 1/2: 0.51/0.60
+  // -> 0.28/0.32 px) but the depth does not improve in every disturbed scenario (door-robot,
+  // -curved, -rotated seed 2: Z +1.6 to +2.7 mm; docs/estimator.md). Enable it in set-up AND
+  // re-initialization together: set-up alone mixes unbiased init MFs with cornerSubPix-biased
+  // re-initialized ones (door-clean Z 4.6 -> 7.6 mm).
+  bool enabled = false;
+  // Per-view corners: the edge intersection with long arms (CornerEdgeOptions::arm_length_px;
+  // `enabled` is implied). 60 px: measured 0.33 px per view at 24 and 40 px, 0.32 at 60 (door,
+  // seed 1, noise); the trace stops earlier where the ridge ends (the crease at the band's inner
+  // corner, 15 px), so only straight runs are used.
+  CornerEdgeOptions edges{.enabled = true, .arm_length_px = 60.0};
+  // Registration window: 9x9, the MF window of 4.2.1 (the thesis' 7x7 LK window + 1 px each
+  // side). Larger windows take in the sloping band's inner edge and crease, whose disparity
+  // differs from the vertex's by up to 0.45 px (8.4 mm deeper), and bias the disparity
+  // (measured 0.18 px RMS at 9, 0.19 at 15, 0.21 at 21).
+  int lk_window_px = 9;
+  int lk_max_iterations = 50;
+  double lk_epsilon = 0.001;  // px: the registration is the disparity, converge well below 0.1 px
+  // The registered disparity may differ from the per-view corners' by at most this much, else
+  // the per-view corners stay (a wrong registration, or a different corner picked in a view):
+  // both per-view corners are within ~1 px of the vertex (cornerSubPix's worst door bias 0.9 px).
+  double max_disagreement_px = 1.0;
 };
 
 // Pyramidal LK (Bouguet) as used between stereo views at set-up (4.2.1).
@@ -121,6 +170,7 @@ struct SetupOptions {
   CoarseGateOptions gate;          // 5.4.3.1
   SignaturePatchOptions patch;     // 4.2.4
   int sampson_iterations = 2;      // Sampson's first-order correction, applied twice (5.4.3.1)
+  StereoCornerOptions stereo_corner;  // before Sampson (our addition, see above)
   // Our addition: the gate predicts a moved CamR MF from CamL's topology, which differs from
   // CamR's by the spread of disparities over the panel. When the predicted position has no corner
   // in its window but the MF's own LK match refines to one lying within this distance of the CamL
@@ -220,6 +270,9 @@ struct ReinitializationOptions {
   // LK from the warped init frame: the residual motion after alignment is ~10 px at most, which 4
   // levels cover (the ROI-sized images are too small for 7).
   LkOptions refine_lk{.pyramid_levels = 4, .window_px = 7};
+  // After the consensus path's Shi-Tomasi refinement, for MFs refined in both views: the set-up's
+  // stereo-consistent corner refinement (StereoCornerOptions; the tracked MFs start here).
+  StereoCornerOptions stereo_corner;
   // Per-MF local search after the alignment (issue 5): one homography is 3-12 px off on the
   // curved skin, and LK from the warped frame fails where the recess shading changes with the
   // panel's angle. Each MF's init patch, warped by the homography, is found by ZNCC in a small

@@ -33,6 +33,7 @@
 #include "engine/tracking/corner_edge_refinement.h"
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/panel_type_config.h"
+#include "engine/tracking/stereo_corner_refinement.h"
 
 namespace pm {
 namespace {
@@ -426,6 +427,136 @@ TEST_F(MfCornerBias, FenderWithSensorNoise) {
   ASSERT_GT(p.off.d.size(), 200u);
   EXPECT_LE(p.on.mean(), 1.05 * p.off.mean());
   EXPECT_LE(p.shared.mean(), 1.05 * p.off.mean());
+}
+
+// ---------------------------------------------------------------- stereo-consistent corners
+
+struct StereoErrors {
+  double sq_off = 0, sq_on = 0;            // squared 2D error per MF view
+  double disp_off = 0, disp_on = 0;        // squared x-disparity error per MF
+  int views = 0, mfs = 0, applied = 0;
+  double rms(double sq, int n) const { return n ? std::sqrt(sq / n) : 0.0; }
+};
+
+// cornerSubPix in both views ("off") against refineStereoCorners applied to those points ("on"),
+// from the truth of every MF visible in both views, over the whole travel.
+StereoErrors measureStereo(const std::string& dir) {
+  StereoErrors e;
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  if (!ds.ok() || !truth.ok()) {
+    ADD_FAILURE() << (ds.ok() ? truth.message() : ds.message());
+    return e;
+  }
+  const MfRefinementOptions cornerSubPix;
+  StereoCornerOptions on;
+  on.enabled = true;
+  for (const auto& f : truth->frames) {
+    auto il = ds->loadFrame(f.index, View::Left), ir = ds->loadFrame(f.index, View::Right);
+    if (!il.ok() || !ir.ok()) { ADD_FAILURE() << (il.ok() ? ir.message() : il.message()); return e; }
+    std::vector<Vec2> tl, tr;
+    for (size_t i = 0; i < f.visible_left.size(); ++i)
+      if (f.visible_left[i] && f.visible_right[i]) {
+        tl.push_back(f.pose.mf_left[i]);
+        tr.push_back(f.pose.mf_right[i]);
+      }
+    const RefinedMfs l0 = refineMfs(*il, tl, cornerSubPix), r0 = refineMfs(*ir, tr, cornerSubPix);
+    std::vector<bool> both(tl.size());
+    for (size_t k = 0; k < tl.size(); ++k) both[k] = l0.refined[k] && r0.refined[k];
+    std::vector<Vec2> pl = l0.points, pr = r0.points;
+    const StereoCornerResult res = refineStereoCorners(*il, *ir, pl, pr, both, on);
+    for (size_t k = 0; k < tl.size(); ++k) {
+      if (!both[k]) continue;
+      e.sq_off += (l0.points[k] - tl[k]).squaredNorm() + (r0.points[k] - tr[k]).squaredNorm();
+      e.sq_on += (pl[k] - tl[k]).squaredNorm() + (pr[k] - tr[k]).squaredNorm();
+      e.views += 2;
+      e.disp_off += std::pow((l0.points[k] - tl[k]).x() - (r0.points[k] - tr[k]).x(), 2);
+      e.disp_on += std::pow((pl[k] - tl[k]).x() - (pr[k] - tr[k]).x(), 2);
+      ++e.mfs;
+      e.applied += res.applied[k] ? 1 : 0;
+    }
+  }
+  std::printf("[ measure ] %s: 2D RMS cornerSubPix %.3f -> stereo corners %.3f px; x-disparity RMS %.3f -> %.3f px "
+              "(%d MFs, %d moved)\n",
+              fs::path(dir).filename().c_str(), e.rms(e.sq_off, e.views), e.rms(e.sq_on, e.views),
+              e.rms(e.disp_off, e.mfs), e.rms(e.disp_on, e.mfs), e.mfs, e.applied);
+  return e;
+}
+
+// The door with sensor noise (door-clean seed 1, whole travel): cornerSubPix errs by 0.55 px RMS
+// per view and by 0.26 px in the x-disparity (0.3 px is ~6 mm of depth at 3.1 m); per-view edge
+// intersection cuts the 2D error but raises the disparity's (DoorWithSensorNoise). Measured
+// with the stereo-consistent corners: 0.32 px and 0.21 px. Bounds: the issue's 0.4 px set-up
+// floor for the tracked 2D RMSE, at most 70% of cornerSubPix's 2D error, and no more disparity
+// error than cornerSubPix (which per-view edges exceed by 50%).
+TEST_F(MfCornerBias, StereoCornersCutTheDoorBiasWithoutRaisingTheDisparityError) {
+  const std::string dir = render("door_noisy", "door-clean", {});
+  ASSERT_FALSE(dir.empty());
+  const StereoErrors e = measureStereo(dir);
+  ASSERT_GT(e.mfs, 150);
+  EXPECT_GE(e.applied, static_cast<int>(0.9 * e.mfs));
+  EXPECT_LE(e.rms(e.sq_on, e.views), 0.4);
+  EXPECT_LE(e.rms(e.sq_on, e.views), 0.7 * e.rms(e.sq_off, e.views));
+  EXPECT_LE(e.rms(e.disp_on, e.mfs), e.rms(e.disp_off, e.mfs));
+}
+
+// The fender's errors are hole centres and background junctions (FenderNoiseFree): the stereo
+// corners must not make them more than 5% worse.
+TEST_F(MfCornerBias, StereoCornersDoNotHurtTheFender) {
+  const std::string dir = render("fender_noisy", "fender-people", {{"occluders.people", "0"}});
+  ASSERT_FALSE(dir.empty());
+  const StereoErrors e = measureStereo(dir);
+  ASSERT_GT(e.mfs, 100);
+  EXPECT_LE(e.rms(e.sq_on, e.views), 1.05 * e.rms(e.sq_off, e.views));
+}
+
+// Off: nothing moves. A registration that disagrees with the per-view corners by more than
+// max_disagreement_px (CamR's point on another corner 6 px away) keeps both points and says so.
+TEST(StereoCornerRefinement, KeepsThePointsWhenOffOrWhenTheRegistrationDisagrees) {
+  std::mt19937 rng(5);
+  const cv::Mat left = renderShape(bevel, Vec2(32.3, 31.6), 0.0, rng);
+  const cv::Mat right = renderShape(bevel, Vec2(29.8, 31.6), 0.0, rng);  // disparity 2.5 px
+  StereoCornerOptions o;
+  o.enabled = false;
+  std::vector<Vec2> pl = {Vec2(32.8, 32.0)}, pr = {Vec2(30.3, 32.0)};
+  EXPECT_FALSE(refineStereoCorners(left, right, pl, pr, {true}, o).applied[0]);
+  EXPECT_EQ(pl[0], Vec2(32.8, 32.0));
+  o.enabled = true;
+  const StereoCornerResult r = refineStereoCorners(left, right, pl, pr, {true}, o);
+  ASSERT_TRUE(r.applied[0]);
+  EXPECT_LE((pl[0] - Vec2(32.3, 31.6)).norm(), 0.15);  // the synthetic edges' bound (see above)
+  EXPECT_NEAR(pl[0].x() - pr[0].x(), 2.5, 0.05);
+  std::vector<Vec2> ql = {Vec2(32.8, 32.0)}, qr = {Vec2(24.3, 32.0)};
+  std::vector<SupervisionEvent> events;
+  o.edges.enabled = false;  // ignored: the stereo corners always use the edges
+  const StereoCornerResult w = refineStereoCorners(left, right, ql, qr, {true}, o, &events);
+  EXPECT_FALSE(w.applied[0]);
+  EXPECT_EQ(qr[0], Vec2(24.3, 32.0));
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, "stereo_corner_kept");
+  // Not used (no corner in a view): untouched.
+  std::vector<Vec2> ul = {Vec2(32.8, 32.0)}, ur = {Vec2(30.3, 32.0)};
+  EXPECT_FALSE(refineStereoCorners(left, right, ul, ur, {false}, o).applied[0]);
+  EXPECT_EQ(ur[0], Vec2(30.3, 32.0));
+}
+
+// Set-up and re-initialization settings of the panel type; off by default (docs: it improves
+// the door's 2D error but not the depth of every disturbed scenario).
+TEST(StereoCornerRefinement, IsSetFromThePanelTypeJsonAndOffByDefault) {
+  EXPECT_FALSE(SetupOptions{}.stereo_corner.enabled);
+  EXPECT_FALSE(ReinitializationOptions{}.stereo_corner.enabled);
+  auto c = panelTypeConfigFromJson(R"({"setup": {"stereo_corner": {"enabled": true, "lk_window_px": 11,
+                                         "edges": {"arm_length_px": 40}}},
+                                       "reinitialization": {"stereo_corner": {"enabled": true}}})");
+  ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_TRUE(c->setup.stereo_corner.enabled);
+  EXPECT_EQ(c->setup.stereo_corner.lk_window_px, 11);
+  EXPECT_DOUBLE_EQ(c->setup.stereo_corner.edges.arm_length_px, 40.0);
+  EXPECT_DOUBLE_EQ(c->setup.stereo_corner.max_disagreement_px, StereoCornerOptions{}.max_disagreement_px);
+  EXPECT_TRUE(c->reinitialization.stereo_corner.enabled);
+  auto bad = panelTypeConfigFromJson(R"({"setup": {"stereo_corner": {"window": 9}}})", "door.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("setup.stereo_corner.window"), std::string::npos) << bad.message();
 }
 
 }  // namespace
