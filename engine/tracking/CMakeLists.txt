@@ -4,6 +4,7 @@ target_sources(pm_engine PRIVATE
   mf_refinement.cpp
   corner_edge_refinement.cpp
   stereo_corner_refinement.cpp
+  corner_model_fit.cpp
   topology_buffers.cpp
   lk_registration.cpp
   coarse_gate.cpp

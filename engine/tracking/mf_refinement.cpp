@@ -28,7 +28,8 @@ cv::Rect mfRoi(const std::vector<Vec2>& points, int reserve, cv::Size image) {
 RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
                      const MfRefinementOptions& o) {
   RefinedMfs out{approx, std::vector<bool>(approx.size(), false),
-                 std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled), approx};
+                 std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled), approx,
+                 std::vector<CornerModelStatus>(approx.size(), CornerModelStatus::Disabled), approx};
   const cv::Rect roi = mfRoi(approx, o.roi_reserve_px, grey.size());
   // cornerSubPix needs its window (plus one pixel) inside the image it works on.
   if (roi.width < 2 * o.subpix_half_window + 3 || roi.height < 2 * o.subpix_half_window + 3)
@@ -50,11 +51,14 @@ RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
         break;
       }
   corners.swap(near);
-  if (corners.empty()) return out;
-  cv::cornerSubPix(sub, corners, cv::Size(o.subpix_half_window, o.subpix_half_window),
+  if (corners.empty() && !o.corner_model.enabled) return out;
+  if (!corners.empty())
+    cv::cornerSubPix(sub, corners, cv::Size(o.subpix_half_window, o.subpix_half_window),
                    cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                     o.subpix_max_iterations, o.subpix_epsilon));
+  // The image noise for the corner model's acceptance test, once per ROI (mostly smooth panel).
+  const double noise = o.corner_model.enabled ? estimateNoiseSigma(sub) : 0.0;
   for (size_t i = 0; i < approx.size(); ++i) {
     double best = std::numeric_limits<double>::max();
     for (const auto& c : corners) {
@@ -66,6 +70,15 @@ RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
         out.points[i] = Vec2(c.x + roi.x, c.y + roi.y);
         out.refined[i] = true;
       }
+    }
+    // The model starts from the cornerSubPix point, or from the approximate position when blur
+    // moved every Shi-Tomasi corner out of the window (then an accepted fit refines the MF).
+    out.corner_points[i] = out.points[i];
+    if (o.corner_model.enabled && std::isfinite(approx[i].x()) && std::isfinite(approx[i].y())) {
+      const CornerModelFit m = fitCornerModel(grey, out.points[i], approx[i], half, noise, o.corner_model);
+      out.points[i] = m.point;
+      out.model_status[i] = m.status;
+      if (m.status == CornerModelStatus::Refined) out.refined[i] = true;  // (may have had no corner)
     }
     out.subpix_points[i] = out.points[i];
     if (out.refined[i] && o.edge_intersection.enabled) {
@@ -90,6 +103,23 @@ void shareEdgeCorrection(RefinedMfs& left, RefinedMfs& right) {
     left.points[i] = left.subpix_points[i] + shift;
     right.points[i] = right.subpix_points[i] + shift;
   }
+}
+
+void keepCornerModelInBothViews(std::vector<Vec2>& lp, std::vector<CornerModelStatus>& ls,
+                                const std::vector<Vec2>& lc, std::vector<Vec2>& rp,
+                                std::vector<CornerModelStatus>& rs, const std::vector<Vec2>& rc) {
+  const size_t n = std::min({lp.size(), ls.size(), lc.size(), rp.size(), rs.size(), rc.size()});
+  for (size_t i = 0; i < n; ++i) {
+    const bool l = ls[i] == CornerModelStatus::Refined, r = rs[i] == CornerModelStatus::Refined;
+    if (l == r) continue;
+    if (l) { lp[i] = lc[i]; ls[i] = CornerModelStatus::Unpaired; }
+    else { rp[i] = rc[i]; rs[i] = CornerModelStatus::Unpaired; }
+  }
+}
+
+void keepCornerModelInBothViews(RefinedMfs& left, RefinedMfs& right) {
+  keepCornerModelInBothViews(left.points, left.model_status, left.corner_points, right.points, right.model_status,
+                             right.corner_points);
 }
 
 }  // namespace pm

@@ -5,6 +5,9 @@
 // to it inside its 9x9 window. An MF without a corner in its window keeps its position.
 // Optionally (options.edge_intersection, our addition) the chosen corner is then moved to the
 // intersection of the straight edges meeting there (corner_edge_refinement.h).
+// With options.corner_model (our addition, on by default) the cornerSubPix corner is first
+// replaced by the corner of a blurred-wedge model fitted to its neighbourhood when the fit is
+// accepted (corner_model_fit.h): cornerSubPix moves into a blurred wedge.
 
 #include <vector>
 
@@ -12,6 +15,7 @@
 
 #include "engine/geometry/types.h"
 #include "engine/tracking/corner_edge_refinement.h"
+#include "engine/tracking/corner_model_fit.h"
 #include "engine/tracking/setup_options.h"
 
 namespace pm {
@@ -25,7 +29,11 @@ struct RefinedMfs {
   // Per MF: whether the edge intersection replaced the cornerSubPix point, or why not
   // (Disabled also for an MF without a corner).
   std::vector<CornerEdgeStatus> edge_status;
-  std::vector<Vec2> subpix_points;  // the cornerSubPix (or unchanged) positions, before the edges
+  std::vector<Vec2> subpix_points;  // the positions before the edges (cornerSubPix or the model's)
+  // Per MF: whether the corner model replaced the cornerSubPix point, or why not, and the
+  // cornerSubPix (or unchanged) position before it.
+  std::vector<CornerModelStatus> model_status;
+  std::vector<Vec2> corner_points;
 };
 
 // `grey` is CV_8UC1. Positions outside the image stay unrefined.
@@ -39,5 +47,15 @@ RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
 // only it was refined): the common bias goes, the disparity keeps cornerSubPix's precision.
 // `left` and `right` hold the same MFs in the same order.
 void shareEdgeCorrection(RefinedMfs& left, RefinedMfs& right);
+
+// Stereo use of the corner model (our addition): cornerSubPix's blur bias at one MF is nearly the
+// same in both views and cancels in the disparity, so the model's corner is kept only for an MF
+// where it was accepted in BOTH views; where only one view accepted it, that view goes back to its
+// cornerSubPix point (corner_points) and its status becomes Unpaired. Same MFs, same order.
+void keepCornerModelInBothViews(std::vector<Vec2>& left_points, std::vector<CornerModelStatus>& left_status,
+                                const std::vector<Vec2>& left_corners, std::vector<Vec2>& right_points,
+                                std::vector<CornerModelStatus>& right_status,
+                                const std::vector<Vec2>& right_corners);
+void keepCornerModelInBothViews(RefinedMfs& left, RefinedMfs& right);
 
 }  // namespace pm

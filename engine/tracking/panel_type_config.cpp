@@ -18,10 +18,14 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerEdgeOptions, enabled, oute
                                                 min_span_px, max_line_offset_px, min_angle_deg, max_shift_px,
                                                 max_through_fraction, arm_length_px, arm_min_gradient_ratio,
                                                 arm_max_gap_px, iterations)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerModelOptions, enabled, min_sigma_px, radius_px, max_radius_px,
+                                                ring_radius_px, bisector_start_px, max_iterations, converge_px,
+                                                max_residual_ratio, min_noise_grey, min_contrast_ratio,
+                                                min_opening_deg, max_opening_deg, max_sigma_px, max_shift_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_level, min_distance_px,
                                                 roi_reserve_px, window_px, block_size, max_corners,
                                                 subpix_half_window, subpix_max_iterations, subpix_epsilon,
-                                                edge_intersection)
+                                                corner_model, edge_intersection)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoCornerOptions, enabled, edges, lk_window_px,
                                                 lk_max_iterations, lk_epsilon, max_disagreement_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,

@@ -53,7 +53,7 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
 
   SetupReport rep;
   // 4.2.1: refine the clicks in CamL.
-  const RefinedMfs left = refineMfs(*il, in.clicks, o.refinement);
+  RefinedMfs left = refineMfs(*il, in.clicks, o.refinement);
   rep.refined_left = left.refined;
   for (size_t i = 0; i < left.refined.size(); ++i)
     if (!left.refined[i])
@@ -64,6 +64,9 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                                &rig, o.stereo_restore_epipolar_px);
   if (!stereo) return makeError("set-up: " + stereo.message());
   rep.refined_right = stereo->refined;
+  // The blur model's corner only where both views accepted it (keepCornerModelInBothViews).
+  keepCornerModelInBothViews(left.points, left.model_status, left.corner_points, stereo->right,
+                             stereo->model_status, stereo->corner_points);
   std::vector<Vec2> mfl = left.points, mfr = stereo->right;
   std::vector<bool> both(mfl.size());
   for (size_t i = 0; i < both.size(); ++i) both[i] = left.refined[i] && stereo->refined[i];

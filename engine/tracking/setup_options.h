@@ -80,6 +80,61 @@ struct CornerEdgeOptions {
   int iterations = 2;
 };
 
+// Parametric corner-model fit (OUR ADDITION beyond thesis 4.2.1; Rohr 1992, "Recognizing corners
+// by fitting parametric models", IJCV 9(3)): under defocus blur the Shi-Tomasi response maximum and
+// cornerSubPix both move along a wedge's bisector into the wedge, by several px for the door's
+// acute low-contrast wedges at blur sigma 2-3 px (door-clean blur 2: set-up errors up to 6-7 px).
+// Here an ideal wedge (corner point, two edge directions, grey inside and outside) convolved with
+// a Gaussian of unknown sigma is fitted to the pixels around the cornerSubPix point by
+// Levenberg-Marquardt; its corner replaces cornerSubPix only when the fit is consistent with the
+// image noise and stays in the MF's window (corner_model_fit.h).
+struct CornerModelOptions {
+  bool enabled = true;
+  // Fit only where the blur makes cornerSubPix's bias large: the fit measures the blur, and the
+  // model's corner replaces cornerSubPix only when the fitted sigma is at least this. Below it
+  // (the simulator's sharp optics 0.7 px fit as 0.6-1.0 px with the pixel box; blur 1 as
+  // 0.95-1.4 px) cornerSubPix stays within ~1 px of the door's vertices with a bias common to
+  // both views that cancels in the disparity, while the model's smaller error is independent per
+  // view (door-clean blur 1: set-up disparity error 0.36 -> 0.74 px with the model from sigma
+  // 1.2). At blur 2 (fitted 1.7-2.6 px) cornerSubPix is 2-6 px off.
+  double min_sigma_px = 1.5;
+  // Pixels within this radius of the cornerSubPix point are fitted: 3 sigma of blur 2 plus a pixel
+  // on each side of the wedge's edges, and below the 11 px width of the door's 3 cm bevel band at
+  // 3.1 m, where the next edges begin.
+  double radius_px = 7.0;
+  // A fit with a wider blur is repeated once on a disk of 3 sigma + 1.5 px, at most this radius
+  // (blur 3: 10.5 px), within the door's bevel band diagonal (15.5 px).
+  double max_radius_px = 10.5;
+  // The edge directions and grey levels start from the grey profile on a ring of this radius
+  // around the start point (far enough from the blurred, shifted vertex to see both edges).
+  double ring_radius_px = 5.0;
+  // The fit also starts with the corner moved this far along the wedge's bisector both ways:
+  // cornerSubPix lies up to ~3-6 px inside a blurred acute wedge, a click or the blurred tip's
+  // corner beyond the vertex; the least-cost converged fit wins.
+  double bisector_start_px = 3.0;
+  int max_iterations = 40;
+  double converge_px = 1e-3;     // stop when the corner moves less than this per step
+  // Accepted only when the residual RMS is at most this factor times the image noise (robust
+  // estimate on the MFs' ROI, Immerkaer 1996): a wrong model (a bar end, a third region, another
+  // edge in the disk) leaves a structured residual well above the noise; 1.5 leaves room for the
+  // model's approximation of the pixel box and 8-bit quantisation, and for sigma misestimation.
+  double max_residual_ratio = 1.5;
+  // Noise floor (grey levels): 8-bit quantisation (0.29) and the Gaussian's approximation of the
+  // optics' pixel-box integration leave ~0.5 grey levels on a noise-free wedge.
+  double min_noise_grey = 1.0;
+  // The wedge's contrast must be at least this many noise sigmas (a 15-grey-level door MF at
+  // sigma 2 noise is 7.5): below it the corner's position is not determined.
+  double min_contrast_ratio = 4.0;
+  // Opening angles outside this range are no wedge (a straight edge at 180 deg, a sliver).
+  double min_opening_deg = 25.0;
+  double max_opening_deg = 165.0;
+  // The fitted blur must stay in the simulator's range 0..3 px plus margin (pixel box, optics).
+  double max_sigma_px = 4.5;
+  // The model's corner may move at most this far from the cornerSubPix point (inside the fitted
+  // disk, so that data on both edges supports it); it must also lie in the MF's window.
+  double max_shift_px = 6.0;
+};
+
 // Shi-Tomasi refinement of approximate MF positions inside a ROI around them (4.2.1).
 struct MfRefinementOptions {
   double quality_level = 0.02;  // T_Shi_Tomasi, relative to the ROI's strongest corner (4.2.1)
@@ -91,6 +146,7 @@ struct MfRefinementOptions {
   int subpix_half_window = 4;   // cv::cornerSubPix half window: 9x9, the MF window of 4.2.1
   int subpix_max_iterations = 40;
   double subpix_epsilon = 0.01;  // px
+  CornerModelOptions corner_model;      // after cornerSubPix; our addition (see above)
   CornerEdgeOptions edge_intersection;  // after cornerSubPix; our addition (see above)
 };
 

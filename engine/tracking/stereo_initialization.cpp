@@ -51,6 +51,8 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
       if (d.right_px > restore_epipolar_px) continue;
       r.points[i] = lk.points[0];
       r.refined[i] = true;
+      r.model_status[i] = lk.model_status[0];
+      r.corner_points[i] = lk.corner_points[0];
       if (events) {
         std::ostringstream s;
         s << "gate prediction had no corner; LK match kept (" << d.right_px << " px from the epipolar line)";
@@ -60,6 +62,8 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
   }
   out.right = r.points;
   out.refined = r.refined;
+  out.model_status = r.model_status;
+  out.corner_points = r.corner_points;
   if (events)
     for (size_t i = 0; i < r.refined.size(); ++i)
       if (!r.refined[i]) events->push_back({"not_refined", View::Right, static_cast<int>(i),

@@ -12,6 +12,7 @@
 #include "engine/core/expected.h"
 #include "engine/geometry/stereo_rig.h"
 #include "engine/tracking/events.h"
+#include "engine/tracking/corner_model_fit.h"
 #include "engine/tracking/setup_options.h"
 
 namespace pm {
@@ -20,6 +21,9 @@ struct StereoCorrespondence {
   std::vector<Vec2> right;     // image pixels, one per CamL MF
   std::vector<bool> lk_valid;  // LK found it and passed the residual gate
   std::vector<bool> refined;   // a Shi-Tomasi corner was found in its 9x9 window
+  // The corner model's outcome per MF and the cornerSubPix point before it (RefinedMfs).
+  std::vector<CornerModelStatus> model_status;
+  std::vector<Vec2> corner_points;
   bool winner_found = false;
 };
 

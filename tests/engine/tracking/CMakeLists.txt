@@ -41,3 +41,8 @@ panelmark_test(test_tracking_light_sim
   SOURCES test_tracking_light_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Blurred-wedge corner model of MF refinement under defocus blur (synthetic wedges, no renders).
+panelmark_test(test_corner_model_fit
+  SOURCES test_corner_model_fit.cpp
+  LIBS pm_engine
+  LABELS engine tracking)

@@ -1,0 +1,249 @@
+// Blurred-wedge corner model (corner_model_fit.h, CornerModelOptions): the MF refinement under
+// defocus blur. Synthetic wedges like the door's MFs (45 deg opening, 30 grey levels of contrast,
+// sigma-2 sensor noise) are rendered here with a known vertex, 8x8 box supersampling (the pixel)
+// and a Gaussian defocus blur; refineMfs (Shi-Tomasi + cornerSubPix, then the model) must find
+// the vertex where cornerSubPix alone moves several px into the wedge.
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/tracking/corner_model_fit.h"
+#include "engine/tracking/mf_refinement.h"
+#include "engine/tracking/panel_type_config.h"
+
+namespace pm {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A wedge of opening `opening_deg` whose bisector points along `bisector_deg`, vertex `v`, grey
+// `inside` in the wedge and `outside` elsewhere; 8x8 box supersampling, Gaussian blur `blur`,
+// Gaussian noise `noise`, 8-bit.
+cv::Mat renderWedge(const Vec2& v, double opening_deg, double bisector_deg, double inside, double outside,
+                    double blur, double noise, std::mt19937& rng) {
+  constexpr int kSize = 64, kSub = 8;
+  const double half = opening_deg * kPi / 360.0, b = bisector_deg * kPi / 180.0;
+  cv::Mat img(kSize, kSize, CV_32F);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      double s = 0;
+      for (int j = 0; j < kSub; ++j)
+        for (int i = 0; i < kSub; ++i) {
+          const double dx = x - 0.5 + (i + 0.5) / kSub - v.x(), dy = y - 0.5 + (j + 0.5) / kSub - v.y();
+          // Angle from the bisector.
+          const double a = std::atan2(-std::sin(b) * dx + std::cos(b) * dy, std::cos(b) * dx + std::sin(b) * dy);
+          s += std::abs(a) < half ? inside : outside;
+        }
+      img.at<float>(y, x) = static_cast<float>(s / (kSub * kSub));
+    }
+  if (blur > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur, blur, cv::BORDER_REFLECT);
+  std::normal_distribution<float> n(0.0f, static_cast<float>(noise));
+  if (noise > 0)
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) img.at<float>(y, x) += n(rng);
+  cv::Mat g;
+  img.convertTo(g, CV_8U);
+  return g;
+}
+
+struct Stats {
+  std::vector<double> d;
+  double mean() const {
+    double s = 0;
+    for (double x : d) s += x;
+    return d.empty() ? 0.0 : s / static_cast<double>(d.size());
+  }
+  double max() const { return d.empty() ? 0.0 : *std::max_element(d.begin(), d.end()); }
+};
+
+struct WedgeErrors {
+  Stats model, subpix, accepted;  // accepted: the MFs whose model fit was accepted
+  int refined = 0, total = 0;
+};
+
+// refineMfs from a "click" 1 px off the vertex, at 16 sub-pixel phases x 4 orientations, with the
+// default options (model on) and with the model off.
+WedgeErrors measure(double opening_deg, double contrast, double blur, double noise) {
+  std::mt19937 rng(11);
+  WedgeErrors e;
+  MfRefinementOptions on, off;
+  off.corner_model.enabled = false;
+  for (double bis : {20.0, 110.0, 200.0, 290.0})
+    for (double a = 0; a < 1; a += 0.25)
+      for (double b = 0; b < 1; b += 0.25) {
+        const Vec2 v(32 + a, 32 + b);
+        const cv::Mat g = renderWedge(v, opening_deg, bis, 150 - contrast, 150, blur, noise, rng);
+        const Vec2 click(std::round(v.x()) + 1, std::round(v.y()));
+        const RefinedMfs r1 = refineMfs(g, {click}, on), r0 = refineMfs(g, {click}, off);
+        ++e.total;
+        e.model.d.push_back((r1.points[0] - v).norm());
+        e.subpix.d.push_back((r0.points[0] - v).norm());
+        if (r1.model_status[0] == CornerModelStatus::Refined) {
+          ++e.refined;
+          e.accepted.d.push_back((r1.points[0] - v).norm());
+        }
+      }
+  return e;
+}
+
+// Phi2 against a direct quadrature of P(X <= h, Y <= k) = int_{-inf}^{h} phi(x) Phi((k - rho x) /
+// sqrt(1 - rho^2)) dx, for each of the three quadrature branches and the high-|rho| expansion.
+TEST(CornerModelFit, BivariateNormalCdfMatchesQuadrature) {
+  const auto Phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  for (double rho : {-0.97, -0.9, -0.707, -0.5, -0.1, 0.0, 0.2, 0.6, 0.95})
+    for (double h : {-2.0, -0.3, 0.0, 0.8, 2.5})
+      for (double k : {-1.5, 0.0, 0.4, 3.0}) {
+        const double s = std::sqrt(1 - rho * rho);
+        double sum = 0;
+        const int n = 20000;
+        const double lo = -9.0, dx = (h - lo) / n;
+        for (int i = 0; i <= n; ++i) {
+          const double x = lo + i * dx, w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
+          sum += w * std::exp(-0.5 * x * x) / std::sqrt(2 * kPi) * Phi((k - rho * x) / s);
+        }
+        EXPECT_NEAR(bivariateNormalCdf(h, k, rho), sum * dx / 3, 1e-7) << h << " " << k << " " << rho;
+      }
+}
+
+// Noise-free blur 2: the model describes the image up to the pixel box (a Gaussian of variance
+// 1/12 px^2 absorbed by sigma) and 8-bit rounding (measured <= 0.12 px): bound 0.15 px, where
+// cornerSubPix is >= 1 px inside the wedge.
+TEST(CornerModelFit, FindsTheVertexOfANoiseFreeBlurredWedge) {
+  const WedgeErrors e = measure(45, 30, 2.0, 0.0);
+  std::printf("[ measure ] noise-free 45 deg blur 2: model mean %.3f max %.3f | cornerSubPix mean %.3f max %.3f px (%d/%d)\n",
+              e.model.mean(), e.model.max(), e.subpix.mean(), e.subpix.max(), e.refined, e.total);
+  EXPECT_EQ(e.refined, e.total);
+  EXPECT_LE(e.model.max(), 0.15);
+  EXPECT_GE(e.subpix.mean(), 1.0);
+}
+
+// Sensor noise sigma 2, contrast 30, blur 2 and 3, openings 45 and 70 deg. Scale of the random
+// error, from the Fisher information of a blurred edge: per unit length var(offset) =
+// 2 sqrt(pi) sigma_b sigma_n^2 / C^2 (0.016 px^2 at blur 2), 0.05 px over the ~6 px of each edge
+// inside the disk; the vertex is where two such lines meet at 45-70 deg, and the free angles,
+// sigma and grey levels (correlated with the vertex along the bisector) multiply that several
+// times: a few tenths of a px. Measured (accepted fits): mean 0.3-0.5 px, max ~1.4-2 px at 45 deg.
+// Bounds: accepted mean <= 0.6 px, accepted max <= 2.5 px, >= 85% accepted, and the mean over
+// all MFs (rejected ones keep cornerSubPix) at most 40% of cornerSubPix's mean error.
+TEST(CornerModelFit, FindsTheVertexOfANoisyBlurredWedge) {
+  for (double blur : {2.0, 3.0})
+    for (double opening : {45.0, 70.0}) {
+      const WedgeErrors e = measure(opening, 30, blur, 2.0);
+      std::printf("[ measure ] noisy %.0f deg blur %.0f: accepted mean %.3f max %.3f (%d/%d) | all %.3f | "
+                  "cornerSubPix mean %.3f max %.3f px\n",
+                  opening, blur, e.accepted.mean(), e.accepted.max(), e.refined, e.total, e.model.mean(),
+                  e.subpix.mean(), e.subpix.max());
+      EXPECT_GE(e.refined, static_cast<int>(0.85 * e.total)) << opening << " deg, blur " << blur;
+      EXPECT_LE(e.accepted.mean(), 0.6) << opening << " deg, blur " << blur;
+      EXPECT_LE(e.accepted.max(), 2.5) << opening << " deg, blur " << blur;
+      EXPECT_LE(e.model.mean(), 0.4 * e.subpix.mean()) << opening << " deg, blur " << blur;
+    }
+}
+
+// Sharp optics (the simulator's 0.7 px): the fitted sigma is below min_sigma_px and refineMfs
+// returns cornerSubPix's point unchanged (its bias there is common to both views).
+TEST(CornerModelFit, KeepsCornerSubPixOnSharpImages) {
+  std::mt19937 rng(5);
+  MfRefinementOptions on, off;
+  off.corner_model.enabled = false;
+  for (double a : {0.0, 0.3, 0.6}) {
+    const Vec2 v(32 + a, 32.2);
+    const cv::Mat g = renderWedge(v, 45, 30, 120, 150, 0.7, 2.0, rng);
+    const RefinedMfs r1 = refineMfs(g, {Vec2(32, 32)}, on), r0 = refineMfs(g, {Vec2(32, 32)}, off);
+    ASSERT_TRUE(r0.refined[0]);
+    EXPECT_EQ(r1.model_status[0], CornerModelStatus::Sharp) << cornerModelStatusName(r1.model_status[0]);
+    EXPECT_EQ(r1.points[0], r0.points[0]);
+  }
+}
+
+// Not a wedge: a straight edge, a bar end (two corners 4 px apart) and a flat patch are refused
+// and the start point is kept.
+TEST(CornerModelFit, RefusesWhatIsNoWedge) {
+  std::mt19937 rng(9);
+  const CornerModelOptions o;
+  const auto render = [&](const std::function<double(double, double)>& f) {
+    cv::Mat img(64, 64, CV_32F);
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) img.at<float>(y, x) = static_cast<float>(f(x - 32.0, y - 32.0));
+    cv::GaussianBlur(img, img, cv::Size(0, 0), 2.0);
+    std::normal_distribution<float> n(0.0f, 2.0f);
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) img.at<float>(y, x) += n(rng);
+    cv::Mat g;
+    img.convertTo(g, CV_8U);
+    return g;
+  };
+  const cv::Mat edge = render([](double x, double) { return x > 0.3 ? 120.0 : 150.0; });
+  const CornerModelFit fe = fitCornerModel(edge, Vec2(32, 32), Vec2(32, 32), 4.5, 2.0, o);
+  EXPECT_NE(fe.status, CornerModelStatus::Refined) << cornerModelStatusName(fe.status);
+  EXPECT_EQ(fe.point, Vec2(32, 32));
+  const cv::Mat flat = render([](double, double) { return 140.0; });
+  EXPECT_EQ(fitCornerModel(flat, Vec2(32, 32), Vec2(32, 32), 4.5, 2.0, o).status, CornerModelStatus::NoWedge);
+  // Bar end: a 4 px dark bar to the right of x = 0 (the door's handle-pocket ends).
+  const cv::Mat bar = render([](double x, double y) { return (x > 0 && y > -2 && y < 2) ? 100.0 : 150.0; });
+  const CornerModelFit fb = fitCornerModel(bar, Vec2(32, 30), Vec2(32, 30), 4.5, 2.0, o);
+  EXPECT_NE(fb.status, CornerModelStatus::Refined) << cornerModelStatusName(fb.status);
+  // Disabled, outside the image, wrong type.
+  CornerModelOptions off = o;
+  off.enabled = false;
+  EXPECT_EQ(fitCornerModel(edge, Vec2(32, 32), Vec2(32, 32), 4.5, 2.0, off).status, CornerModelStatus::Disabled);
+  EXPECT_EQ(fitCornerModel(edge, Vec2(3, 32), Vec2(3, 32), 4.5, 2.0, o).status, CornerModelStatus::OutsideImage);
+  cv::Mat f32;
+  edge.convertTo(f32, CV_32F);
+  EXPECT_EQ(fitCornerModel(f32, Vec2(32, 32), Vec2(32, 32), 4.5, 2.0, o).status, CornerModelStatus::OutsideImage);
+}
+
+// The robust noise estimate: sigma 2 noise on a blurred wedge image reads as 2 within 15%.
+TEST(CornerModelFit, EstimatesTheImageNoise) {
+  std::mt19937 rng(2);
+  const cv::Mat g = renderWedge(Vec2(32, 32), 45, 0, 120, 150, 2.0, 2.0, rng);
+  EXPECT_NEAR(estimateNoiseSigma(g), 2.0, 0.3);
+  const cv::Mat clean = renderWedge(Vec2(32, 32), 45, 0, 120, 150, 2.0, 0.0, rng);
+  EXPECT_LT(estimateNoiseSigma(clean), 0.5);
+}
+
+// Stereo: the model's corner is kept only where both views accepted it.
+TEST(CornerModelFit, StereoKeepsTheModelOnlyInBothViews) {
+  RefinedMfs l, r;
+  l.points = {Vec2(1, 1), Vec2(2, 2), Vec2(3, 3)};
+  l.corner_points = {Vec2(1.5, 1), Vec2(2.5, 2), Vec2(3.5, 3)};
+  l.model_status = {CornerModelStatus::Refined, CornerModelStatus::Refined, CornerModelStatus::Sharp};
+  r.points = {Vec2(5, 1), Vec2(6, 2), Vec2(7, 3)};
+  r.corner_points = {Vec2(5.5, 1), Vec2(6.5, 2), Vec2(7.5, 3)};
+  r.model_status = {CornerModelStatus::Refined, CornerModelStatus::BadResidual, CornerModelStatus::Refined};
+  r.points[1] = r.corner_points[1];
+  keepCornerModelInBothViews(l, r);
+  EXPECT_EQ(l.points[0], Vec2(1, 1));
+  EXPECT_EQ(r.points[0], Vec2(5, 1));
+  EXPECT_EQ(l.points[1], Vec2(2.5, 2));
+  EXPECT_EQ(l.model_status[1], CornerModelStatus::Unpaired);
+  EXPECT_EQ(r.points[1], Vec2(6.5, 2));
+  EXPECT_EQ(l.points[2], Vec2(3, 3));
+  EXPECT_EQ(r.points[2], Vec2(7.5, 3));
+  EXPECT_EQ(r.model_status[2], CornerModelStatus::Unpaired);
+}
+
+// The options are panel-type settings (on by default).
+TEST(CornerModelFit, IsSetFromThePanelTypeJson) {
+  EXPECT_TRUE(MfRefinementOptions{}.corner_model.enabled);
+  auto c = panelTypeConfigFromJson(
+      R"({"setup": {"refinement": {"corner_model": {"enabled": false, "radius_px": 9, "min_sigma_px": 2}}}})");
+  ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_FALSE(c->setup.refinement.corner_model.enabled);
+  EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.radius_px, 9.0);
+  EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.min_sigma_px, 2.0);
+  EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.max_residual_ratio, CornerModelOptions{}.max_residual_ratio);
+  EXPECT_TRUE(c->reinitialization.refinement.corner_model.enabled);
+  auto bad = panelTypeConfigFromJson(R"({"setup": {"refinement": {"corner_model": {"radius": 9}}}})", "door.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("setup.refinement.corner_model.radius"), std::string::npos) << bad.message();
+}
+
+}  // namespace
+}  // namespace pm
