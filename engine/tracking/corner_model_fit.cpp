@@ -354,6 +354,8 @@ CornerModelFit fitCornerModel(const cv::Mat& g, const Vec2& start, const Vec2& w
     q[1] += t * std::sin(bis);
     const LmResult r = fitLm(q, px, o);
     if (r.converged && r.cost < best.cost) best = r;
+    // A clearly sharp corner (the usual case) needs no other start: its corner is not used.
+    if (t == 0.0 && r.converged && r.p[6] < 0.8 * o.min_sigma_px) break;
     if (t == 0.0 && !r.converged) {
       best.iterations = r.iterations;
       best.p = r.p;

@@ -382,7 +382,14 @@ struct ReinitializationOptions {
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.
   LkOptions stereo_lk;
-  MfRefinementOptions refinement;    // Shi-Tomasi in the MFs' patches (4.2.2)
+  // Shi-Tomasi in the MFs' patches (4.2.2). The blur corner model is off here by default: it
+  // costs ~1 ms per MF view (re-init budget 30 ms, issue 5) and its stereo pairing rule is only
+  // applied at set-up; the set-up's MFs carry its correction into tracking.
+  MfRefinementOptions refinement = [] {
+    MfRefinementOptions r;
+    r.corner_model.enabled = false;
+    return r;
+  }();
   int sampson_iterations = 2;        // 5.4.3.2
 };
 

@@ -229,7 +229,7 @@ TEST(CornerModelFit, StereoKeepsTheModelOnlyInBothViews) {
   EXPECT_EQ(r.model_status[2], CornerModelStatus::Unpaired);
 }
 
-// The options are panel-type settings (on by default).
+// The options are panel-type settings (on by default at set-up, off at re-initialization).
 TEST(CornerModelFit, IsSetFromThePanelTypeJson) {
   EXPECT_TRUE(MfRefinementOptions{}.corner_model.enabled);
   auto c = panelTypeConfigFromJson(
@@ -239,7 +239,7 @@ TEST(CornerModelFit, IsSetFromThePanelTypeJson) {
   EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.radius_px, 9.0);
   EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.min_sigma_px, 2.0);
   EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.max_residual_ratio, CornerModelOptions{}.max_residual_ratio);
-  EXPECT_TRUE(c->reinitialization.refinement.corner_model.enabled);
+  EXPECT_FALSE(c->reinitialization.refinement.corner_model.enabled);  // off there (its cost)
   auto bad = panelTypeConfigFromJson(R"({"setup": {"refinement": {"corner_model": {"radius": 9}}}})", "door.json");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("setup.refinement.corner_model.radius"), std::string::npos) << bad.message();
