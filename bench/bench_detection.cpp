@@ -46,7 +46,8 @@ void BM_Detection_WithArrivalRule(benchmark::State& st) {
   o.arrival_search_px = int(st.range(0));
   auto created = pm::ObjectDetector::create(s.init, o);
   pm::ArrivalDetector det(std::move(*created));
-  for (auto _ : st) benchmark::DoNotOptimize(det.process(s.arriving.left, s.arriving.right));
+  double t = 0.0;
+  for (auto _ : st) benchmark::DoNotOptimize(det.process(s.arriving.left, s.arriving.right, t += 0.1));
 }
 BENCHMARK(BM_Detection_WithArrivalRule)->Arg(32)->Arg(16)->ArgName("search_px")->Unit(benchmark::kMicrosecond);
 

@@ -10,6 +10,7 @@ target_sources(pm_engine PRIVATE
   stereo_initialization.cpp
   setup_controller.cpp
   object_detector.cpp
+  arrival_trajectory.cpp
   zncc_peak.cpp
   reinitialization_controller.cpp
   mf_local_search.cpp

@@ -26,6 +26,8 @@ Expected<ObjectDetector> ObjectDetector::create(const InitializationData& init,
   if (n == 0) return makeError("object detection: the initialization data has no MFs");
   ObjectDetector d;
   d.options_ = options;
+  d.init_mfs_[0] = init.mf_left;
+  d.init_mfs_[1] = init.mf_right;
   d.required_ = options.required_mfs < 0 ? n : std::min(options.required_mfs, n);
   const cv::Mat* bgs[2] = {&init.background_left, &init.background_right};
   const std::vector<cv::Mat>* patches[2] = {&init.patches_left, &init.patches_right};
@@ -186,6 +188,9 @@ PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const 
     const ZnccPeak p = bestZncc(padded(cv::Rect(r.x - region.x + coarse.x - F + P, r.y - region.y + coarse.y - F + P,
                                                 r.width + 2 * F, r.height + 2 * F)),
                                 c.full_templates[i]);
+    out.mf_offset.emplace_back(coarse.x + p.at.x - F, coarse.y + p.at.y - F);
+    out.mf_matched.push_back(p.score >= options_.arrival_min_zncc && std::abs(out.mf_offset.back().x()) < R &&
+                             std::abs(out.mf_offset.back().y()) < R);
     dx.push_back(coarse.x + p.at.x - F);
     dy.push_back(coarse.y + p.at.y - F);
     score.push_back(p.score);
@@ -212,7 +217,7 @@ PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const 
   return out;
 }
 
-Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv::Mat& right) {
+Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv::Mat& right, double t) {
   ArrivalDecision d;
   auto sig = detector_.process(left, right);
   if (!sig) return sig.error();
@@ -235,25 +240,31 @@ Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv
     d.offset_px = std::max(d.offset_px, d.offset[v].offset_px);
     d.present = d.present && d.offset[v].interior && d.offset[v].matched >= o.arrival_min_matched_fraction * detector_.mfCount();
   }
+  if (d.present)
+    d.consensus = trajectory_.add(t, d.offset[0].mf_offset, d.offset[0].mf_matched, d.offset[1].mf_offset,
+                                  d.offset[1].mf_matched);
+  d.approach = trajectory_.predict(t);
+  const double period = t - last_t_;  // NaN on the first frame
+  last_t_ = t;
+  // Re-initialization registers the init frames from the MFs it sees: with more than half of them
+  // hidden (door-all at its closest approach: 4 of 10 MFs visible in CamR) it misplaces the
+  // hidden ones by 10-18 px and tracking never recovers, so the arrival rule fires only in a frame
+  // whose consensus holds at least arrival_min_matched_fraction of the MFs in both views.
+  const double needed = o.arrival_min_matched_fraction * detector_.mfCount();
+  const bool usable = d.present && d.consensus.ok && d.consensus.inliers[0] >= needed && d.consensus.inliers[1] >= needed;
   // Background subtraction cannot tell a lighting change from an arrival (door-light: the
   // signatures were all reached at frame 7, 33 px before the init pose), so a full signature
-  // set counts only when the measured offset confirms it.
-  if (sig->detected && d.present && d.offset_px <= o.localization_tolerance_px) {
+  // set counts only when this frame's MF consensus confirms it: every MF (hidden ones included,
+  // through the consensus motion) within the tolerance in both views.
+  if (sig->detected && d.present && d.consensus.ok && d.consensus.worst_px <= o.localization_tolerance_px) {
     d.reason = DetectionReason::Localized;
-  } else if (d.present) {
-    // Moving away from the closest pose seen, or past the init pose (the offset turned round).
-    const bool receding = best_offset_px_ >= 0.0 && d.offset_px > best_offset_px_ + o.arrival_hysteresis_px;
-    const bool passed = best_offset_px_ >= 0.0 && d.offset[0].offset.dot(best_offset_[0]) < 0.0 &&
-                        d.offset[1].offset.dot(best_offset_[1]) < 0.0;
-    if (receding || passed) {
-      d.reason = DetectionReason::Arrived;
-    } else if (best_offset_px_ < 0.0 || d.offset_px < best_offset_px_) {
-      best_offset_px_ = d.offset_px;
-      best_offset_[0] = d.offset[0].offset;
-      best_offset_[1] = d.offset[1].offset;
-    }
+  } else if (d.approach.valid && usable &&
+             (d.approach.now_px <= o.localization_tolerance_px || atClosestApproach(d.approach, t, period, o.trajectory))) {
+    // The trajectory says every MF is within the tolerance now, or this is the frame nearest the
+    // predicted closest approach (the next frame would be farther), or the approach has passed
+    // while occluders hid the MFs: the first frame since in which most MFs are seen again.
+    d.reason = DetectionReason::Arrived;
   }
-  d.best_offset_px = best_offset_px_;
   return d;
 }
 
@@ -265,7 +276,16 @@ std::string describeArrival(const ArrivalDecision& d) {
     s << (v ? "; " : "") << viewName(static_cast<View>(v)) << " offset (" << d.offset[v].offset.x() << ", "
       << d.offset[v].offset.y() << ") px from " << d.offset[v].matched << " MFs, ZNCC " << d.offset[v].similarity
       << (d.offset[v].interior ? "" : " (window edge)");
-  s << "; " << (d.present ? "present" : "not present") << ", best offset " << d.best_offset_px << " px";
+  s << "; " << (d.present ? "present" : "not present");
+  if (d.consensus.ok)
+    s << ", consensus of " << d.consensus.inliers[0] << "/" << d.consensus.inliers[1] << " MFs: worst MF "
+      << d.consensus.worst_px << " px";
+  if (d.approach.valid)
+    s << ", closest approach predicted at t " << d.approach.t << " s, worst MF " << d.approach.worst_px << " px (now "
+      << d.approach.now_px << " px; "
+      << d.approach.frames << " frames, +-" << d.approach.t_sigma << " s, sigma L " << d.approach.sigma_px[0] << " R " << d.approach.sigma_px[1] << " px)";
+  else
+    s << ", no closest approach predicted (" << d.approach.frames << " frames)";
   return s.str();
 }
 

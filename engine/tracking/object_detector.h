@@ -6,11 +6,13 @@
 // processed first; only when its confidence reaches N_MF is the other camera processed, and the
 // part is detected when both reach N_MF.
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "engine/core/expected.h"
+#include "engine/tracking/arrival_trajectory.h"
 #include "engine/tracking/initialization_data.h"
 #include "engine/tracking/setup_options.h"
 #include "engine/tracking/zncc_peak.h"
@@ -39,6 +41,8 @@ struct PanelOffset {
   double offset_px = 0.0;      // |offset|
   double similarity = 0.0;     // their median ZNCC
   bool interior = false;       // the offset lies strictly inside the searched window
+  std::vector<Vec2> mf_offset;   // per MF, its own best displacement (px)
+  std::vector<char> mf_matched;  // per MF: ZNCC >= arrival_min_zncc and strictly inside the window
 };
 
 // Why the part counted as detected this frame.
@@ -50,7 +54,8 @@ struct ArrivalDecision {
   PanelOffset offset[2];        // per view
   double offset_px = 0.0;       // the worse view's |offset|
   bool present = false;         // both views: enough MFs matched, offset inside the window
-  double best_offset_px = -1.0; // smallest offset_px while present so far (-1: none yet)
+  FrameConsensus consensus;     // this frame's MF consensus (present frames only)
+  ClosestApproach approach;     // predicted from the present frames so far (ArrivalTrajectory)
   DetectionReason reason = DetectionReason::None;
   bool detected() const { return reason != DetectionReason::None; }
 };
@@ -91,26 +96,31 @@ class ObjectDetector {
     std::vector<ZnccTemplate> full_templates, half_templates;  // init_frame / init_half there
   };
   CameraModel cams_[2];
+  std::vector<Vec2> init_mfs_[2];  // the MFs' init positions per view (arrival rule)
   DetectionOptions options_;
   int required_ = 0;
 };
 
 // Detection over a sequence (DetectionOptions::arrival_rule): "localized" when the signatures
 // (ObjectDetector::process, thesis 4.2.4) are all reached and the measured offset confirms it
-// (<= localization_tolerance_px in both views); "arrived" once the measured offset has passed its
-// minimum (the part is as close to the init pose as it gets). Without arrival_rule: the
-// signatures alone.
+// (<= localization_tolerance_px in both views); "arrived" in the frame nearest the predicted
+// closest approach (ArrivalTrajectory over the present frames' per-MF offsets): the first frame
+// whose time is within half a frame period of the predicted minimum, or past it. Without
+// arrival_rule: the signatures alone.
 class ArrivalDetector {
  public:
-  explicit ArrivalDetector(ObjectDetector detector) : detector_(std::move(detector)) {}
-  // One frame pair, in order. Errors as ObjectDetector::process (state untouched).
-  Expected<ArrivalDecision> process(const cv::Mat& left, const cv::Mat& right);
+  explicit ArrivalDetector(ObjectDetector detector)
+      : detector_(std::move(detector)),
+        trajectory_(detector_.init_mfs_[0], detector_.init_mfs_[1], detector_.options().trajectory) {}
+  // One frame pair at capture time t (s), in time order. Errors as ObjectDetector::process
+  // (state untouched).
+  Expected<ArrivalDecision> process(const cv::Mat& left, const cv::Mat& right, double t);
   const ObjectDetector& detector() const { return detector_; }
 
  private:
   ObjectDetector detector_;
-  double best_offset_px_ = -1.0;
-  Vec2 best_offset_[2] = {Vec2::Zero(), Vec2::Zero()};
+  ArrivalTrajectory trajectory_;
+  double last_t_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 // "offset L (dx, dy) sim s, R ...; best b", for the detection_check event.

@@ -29,11 +29,15 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SignaturePatchOptions, patch_px,
                                                 max_over_mf_roi, min_threshold_grey)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
                                                 sampson_iterations, stereo_restore_epipolar_px)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArrivalTrajectoryOptions, consensus_inlier_px,
+                                                consensus_max_scale, consensus_min_mfs, min_sigma_px, outlier_sigmas,
+                                                min_velocity_sigmas, max_sigma_periods, passed_sigmas,
+                                                max_frames)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similarity_min,
                                                 arrival_camera, required_mfs,
                                                 localization_tolerance_px, max_similarity_threshold,
-                                                arrival_rule, arrival_search_px, arrival_hysteresis_px,
-                                                arrival_min_zncc, arrival_min_matched_fraction)
+                                                arrival_rule, arrival_search_px, arrival_min_zncc,
+                                                arrival_min_matched_fraction, trajectory)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registration_lk,
                                                 coarse_alignment, alignment_inlier_px,
                                                 alignment_min_inliers, alignment_iterations,

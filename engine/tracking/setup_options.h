@@ -128,6 +128,38 @@ struct SetupOptions {
   double stereo_restore_epipolar_px = 1.0;
 };
 
+// Detection's arrival rule: the closest-approach prediction (ArrivalTrajectory, our addition).
+struct ArrivalTrajectoryOptions {
+  // Per frame and view, the matched MFs must agree on one affine image motion of the MF pattern
+  // (consensus of 3-MF samples): the door's recess pattern repeats, so an MF whose true place is
+  // outside the search window or hidden often matches a look-alike 23 px off diagonally at ZNCC
+  // 0.9+, while the true matches agree within a pixel (integer peaks, +-0.5 px each).
+  double consensus_inlier_px = 2.0;
+  // The affine change of the MF pattern a real arrival shows is bounded by the range the thesis
+  // claims for re-initialization: theta_Y = 30 deg foreshortens by cos 30 = 0.87, dz = +-45 cm at
+  // 3.1 m scales by 0.87..1.17; a singular value of (I + A) outside [1/1.25, 1.25] is a look-alike.
+  double consensus_max_scale = 1.25;
+  // Over-determined: more MFs than the 3 of a sample (4 of 10 look-alikes rarely agree by chance).
+  int consensus_min_mfs = 4;
+  // Residual scale floor, px: the offsets are integer ZNCC peaks (uniform quantization, 0.29 px
+  // per axis) and a robust scale from few residuals can collapse to 0.
+  double min_sigma_px = 0.5;
+  // Observations farther than this many robust sigmas from the fit are outliers (an MF matched to
+  // a look-alike corner for a frame, an occluder edge): sqrt(chi2_2(0.99)) = 3.03.
+  double outlier_sigmas = 3.03;
+  // The velocity of a view counts as measured when it exceeds this many of its standard errors
+  // (two-sided 99.7%); below it the trajectory is noise and no closest approach is predicted.
+  double min_velocity_sigmas = 3.0;
+  // "Within one frame" of the closest approach: the predicted time must be known to half a frame
+  // period (one standard error) before the nearest frame fires...
+  double max_sigma_periods = 0.5;
+  // ...unless the minimum is past by this many standard errors (99.9% one-sided).
+  double passed_sigmas = 3.0;
+  // Computation bound: only the latest frames are fitted. The approach to the minimum is covered
+  // at any rate the station runs: 32 px at 1.5 cm/s and 30 Hz (0.19 px/frame) take ~170 frames.
+  int max_frames = 256;
+};
+
 struct DetectionOptions {
   SignaturePatchOptions patch;     // must equal the set-up's (the stored patches' threshold)
   double similarity_min = 0.5;     // T_ratio: MF counts when 1 - d_H / A_patch >= 0.5 (4.2.4)
@@ -149,17 +181,16 @@ struct DetectionOptions {
   // found by ZNCC within +-arrival_search_px of its init position (per view, median displacement
   // of the matched MFs). A full signature set counts only when that offset is within the
   // tolerance (a lighting change saturates |I - B| and fills the signatures anywhere).
-  // The part "has arrived" when that offset (worse view) has passed its minimum: it exceeds the
-  // smallest offset seen while the part was present by arrival_hysteresis_px, or it has turned
-  // round in both views (the panel went past its init pose). Re-initialization (4.2.2) then
-  // registers the actual pose, which it does for theta_Y +-30 deg and dz +-45 cm.
+  // The part "has arrived" at its closest approach to the init pose: the frame nearest the
+  // minimum of the worst-MF offset predicted from the per-MF offsets of the frames it has been
+  // present in (ArrivalTrajectory: a steady conveyor makes them linear in time, so the minimum
+  // is predicted at any frame rate instead of being recognized some frames after it passed).
+  // Re-initialization (4.2.2) then registers the actual pose, which it does for theta_Y +-30 deg
+  // and dz +-45 cm.
   bool arrival_rule = true;
   // The MFs' offset at the closest approach of a turned / shifted arrival: theta_Y = 30 deg
   // foreshortens a 300 px MF spread by 13% (+-20 px at its ends), dz = 45 cm scales it by 15%.
   int arrival_search_px = 32;
-  // The offsets are integer-pixel ZNCC peaks; noise moves a peak by a pixel: 2 px separate
-  // "moving away" from jitter.
-  double arrival_hysteresis_px = 2.0;
   // An MF is matched when its best ZNCC reaches the acceptance level of the thesis' variance-
   // normalized correlation (5.4.2.2, VncOptions::min_score). Measured on the simulator: a 21x21
   // MF neighbourhood finds 0.5-0.7 somewhere on a textureless panel (or background) within the
@@ -170,6 +201,7 @@ struct DetectionOptions {
   // (door-clean frame 6, 44 px before the init pose); the true pose has the majority, and while
   // an occluder hides more than half of the MFs re-initialization could not use the frame anyway.
   double arrival_min_matched_fraction = 0.5;
+  ArrivalTrajectoryOptions trajectory;
 };
 
 struct ReinitializationOptions {

@@ -49,7 +49,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
         f.events.push_back({"detection_bypassed", View::Left, -1,
                             "re-initialization forced at frame " + std::to_string(entry.index)});
       } else {
-        det = detector.process(*left, *right);
+        det = detector.process(*left, *right, entry.t);
         // Every detection check is an event: the per-MF similarities and thresholds per view,
         // and the measured panel offset when the arrival rule was consulted.
         if (det) {

@@ -49,6 +49,12 @@ VncMatch matchVnc(const cv::Mat& reference, const Vec2& reference_mf, const cv::
   VncMatch m;
   m.position = drifted_mf;
   const int W = o.mask_window_px, S = o.search_px, h = S / 2;
+  // A position that is not finite or lies far off the image has no window to compare
+  // (cv::getRectSubPix overflows on it): not found.
+  auto usable = [&](const cv::Mat& img, const Vec2& p) {
+    return p.allFinite() && p.x() > -W - S && p.y() > -W - S && p.x() < img.cols + W + S && p.y() < img.rows + W + S;
+  };
+  if (!usable(reference, reference_mf) || !usable(current, drifted_mf)) return m;
   const cv::Mat ref = window(reference, reference_mf, W);
   const cv::Mat ref_mask = maskOf(ref);
   std::vector<double> score(size_t(S) * S, -1.0);

@@ -41,3 +41,8 @@ panelmark_test(test_tracking_light_sim
   SOURCES test_tracking_light_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Detection's closest-approach prediction on synthetic arrivals at 0.5 to 30 Hz.
+panelmark_test(test_arrival_trajectory
+  SOURCES test_arrival_trajectory.cpp
+  LIBS pm_engine
+  LABELS engine tracking)

@@ -2,8 +2,9 @@
 // first frame in which every MF is within 10 px of its initialization position in both views"
 // (door-clean), and, for a panel that arrives turned and closer (door-rotated: 15 deg, 20 cm) so
 // that no frame meets that criterion, fires within one frame of its closest approach (the frame
-// whose worst MF is nearest its init position), so that re-initialization can run. Rendered by
-// `panelmark sim` (12 frames: the init pose is passed at frame 10); skipped without the binary.
+// whose worst MF is nearest its init position), so that re-initialization can run; the same for
+// door-all at 3 Hz. Rendered by `panelmark sim` (12 frames at 0.5 Hz: the init pose is passed at
+// frame 10; 37 at 3 Hz); skipped without the binary.
 
 #include <cmath>
 #include <cstdio>
@@ -27,8 +28,8 @@ namespace fs = std::filesystem;
 
 std::string panelmark() { return test::panelmarkBinary(); }
 
-std::string render(const std::string& scenario, int frames) {
-  return test::renderSim("pm_detect_sim", scenario, scenario, "", frames);
+std::string render(const std::string& label, const std::string& scenario, const std::string& args, int frames) {
+  return test::renderSim("pm_detect_sim", label, scenario, args, frames);
 }
 
 Expected<InitializationData> setupFrom(const Dataset& ds) { return test::setupFromDataset(ds); }
@@ -50,9 +51,10 @@ struct DetectionRun {
   int thesis_only = -1;  // first frame the signatures alone (no arrival rule) fire
 };
 
-DetectionRun detect(const std::string& scenario) {
+DetectionRun detect(const std::string& scenario, const std::string& args = "", int frames = 12,
+                    const std::string& label = "") {
   DetectionRun run;
-  const std::string dir = render(scenario, 12);
+  const std::string dir = render(label.empty() ? scenario : label, scenario, args, frames);
   if (dir.empty()) return run;
   auto ds = openDataset(dir);
   auto truth = openTruth(dir);
@@ -77,15 +79,16 @@ DetectionRun detect(const std::string& scenario) {
     if (!l || !r) return run;
     auto sig = signatures_only.process(*l, *r);
     if (sig && sig->detected && run.thesis_only < 0) run.thesis_only = f.index;
-    auto d = arrival.process(*l, *r);
+    auto d = arrival.process(*l, *r, f.t);
     EXPECT_TRUE(d.ok()) << d.message();
     if (d && d->detected() && run.detected < 0) {
       run.detected = f.index;
       run.reason = d->reason;
     }
-    std::printf("  %s frame %2d: worst MF %.1f px from init; offset L (%.0f, %.0f) R (%.0f, %.0f)%s\n",
+    std::printf("  %s frame %2d: worst MF %.1f px from init; offset L (%.0f, %.0f) R (%.0f, %.0f); closest approach %s%.2f s (frame t %.2f s)%s\n",
                 scenario.c_str(), f.index, worst, d->offset[0].offset.x(), d->offset[0].offset.y(),
-                d->offset[1].offset.x(), d->offset[1].offset.y(), d->detected() ? "  DETECTED" : "");
+                d->offset[1].offset.x(), d->offset[1].offset.y(), d->approach.valid ? "" : "(none) ",
+                d->approach.t, f.t, d->detected() ? "  DETECTED" : "");
   }
   std::printf("%s: detected %d, criterion %d, closest approach %d (%.1f px), signatures alone %d\n",
               scenario.c_str(), run.detected, run.criterion, run.closest, closest, run.thesis_only);
@@ -115,6 +118,21 @@ TEST_F(DetectionSim, DoorRotatedFiresWithinOneFrameOfItsClosestApproach) {
   EXPECT_LT(r.criterion, 0);
   EXPECT_LT(r.thesis_only, 0);
   ASSERT_GE(r.closest, 0);
+  ASSERT_GE(r.detected, 0);
+  EXPECT_LE(std::abs(r.detected - r.closest), 1);
+  EXPECT_EQ(r.reason, DetectionReason::Arrived);
+}
+
+// Above 0.5 Hz the panel moves a fraction of a pixel to a few pixels per frame, and a rule that
+// waits for the offset to grow past a fixed hysteresis fired on a one-view median jump 7 frames
+// early here (frame 27 for a closest approach at 34). door-all: turned 12 deg, 15 cm closer, two
+// people and the robot; 2.2 cm/s without the ramp so that 37 frames at 3 Hz reach the approach.
+TEST_F(DetectionSim, DoorAllAt3HzFiresWithinOneFrameOfItsClosestApproach) {
+  const DetectionRun r = detect("door-all", "--fps 3 --set conveyor.speed_cm_s=2.2 --set conveyor.ramp_s=0", 37,
+                                "door-all-3hz");
+  EXPECT_LT(r.criterion, 0);  // turned: no frame has every MF within 10 px
+  ASSERT_GE(r.closest, 0);
+  ASSERT_LT(r.closest, 36);   // the approach lies inside the rendered frames
   ASSERT_GE(r.detected, 0);
   EXPECT_LE(std::abs(r.detected - r.closest), 1);
   EXPECT_EQ(r.reason, DetectionReason::Arrived);

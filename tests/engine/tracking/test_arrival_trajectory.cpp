@@ -1,0 +1,156 @@
+// The arrival rule's closest-approach prediction (ArrivalTrajectory) on synthetic MF offsets that
+// have what the simulator's door-all arrival has: a steady conveyor velocity, an MF pattern
+// foreshortened differently in the two views (so the worst MF's minimum is where the two views'
+// worst MFs cross), integer ZNCC peaks with noise, look-alike matches 23 px off, and an occluder
+// hiding most MFs around the closest approach. Acceptance (issue 5): detection within one frame of
+// the closest approach, at any frame rate from 0.5 to 30 Hz.
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "engine/tracking/arrival_trajectory.h"
+
+namespace pm {
+namespace {
+
+struct Scene {
+  std::vector<Vec2> init[2];  // MF init positions per view
+  Vec2 start[2];              // panel offset at t = 0, px
+  Vec2 velocity[2];           // px/s
+  Eigen::Matrix2d A[2];       // affine change of the MF pattern
+  Vec2 offset(int v, size_t i, double t) const {
+    Vec2 mean = Vec2::Zero();
+    for (const Vec2& x : init[v]) mean += x;
+    mean /= double(init[v].size());
+    return start[v] + velocity[v] * t + A[v] * (init[v][i] - mean);
+  }
+  double worst(double t) const {
+    double w = 0.0;
+    for (int v = 0; v < 2; ++v)
+      for (size_t i = 0; i < init[v].size(); ++i) w = std::max(w, offset(v, i, t).norm());
+    return w;
+  }
+};
+
+// door-all-like: 0.55 px per 0.1 s, CamL 10 px ahead of CamR, 4% foreshortening in x.
+Scene doorAllLike() {
+  Scene s;
+  const double xs[10] = {180, 260, 330, 420, 480, 200, 300, 390, 450, 350};
+  const double ys[10] = {120, 110, 150, 130, 160, 300, 320, 280, 310, 220};
+  for (int v = 0; v < 2; ++v)
+    for (int i = 0; i < 10; ++i) s.init[v].emplace_back(xs[i] + (v ? -40 : 0), ys[i]);
+  s.start[0] = Vec2(-100.0, -2.7);
+  s.start[1] = Vec2(-110.0, -2.6);
+  s.velocity[0] = s.velocity[1] = Vec2(5.5, 0.05);
+  s.A[0] << -0.045, 0.0, 0.0, 0.01;
+  s.A[1] << -0.035, 0.0, 0.0, 0.01;
+  return s;
+}
+
+struct Firing {
+  int fired = -1, closest = -1;
+};
+
+Firing run(const Scene& s, double fps, unsigned seed) {
+  ArrivalTrajectory traj(s.init[0], s.init[1]);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double period = 1.0 / fps, t_end = 40.0;
+  const int frames = int(t_end * fps);
+  Firing r;
+  double best = 1e9;
+  for (int k = 0; k < frames; ++k) {
+    const double t = k * period;
+    if (s.worst(t) < best) best = s.worst(t), r.closest = k;
+  }
+  for (int k = 0; k < frames && r.fired < 0; ++k) {
+    const double t = k * period;
+    // Occluder over most MFs for 0.6 s just before the closest approach (door-all: frames 184-188).
+    const double t_min = r.closest * period;
+    const bool occluded = t > t_min - 0.7 && t < t_min - 0.1;
+    std::vector<Vec2> off[2];
+    std::vector<char> matched[2];
+    bool present = !occluded;
+    for (int v = 0; v < 2; ++v) {
+      int inside = 0;
+      for (size_t i = 0; i < s.init[v].size(); ++i) {
+        Vec2 d = s.offset(v, i, t);
+        const bool in_window = std::abs(d.x()) < 32 && std::abs(d.y()) < 32;
+        // A look-alike 23 px off diagonally for one MF in five frames, and whenever the true place
+        // is outside the window.
+        if (!in_window || u01(rng) < 0.2 * (i % 3 == 0)) d += Vec2(23.0, (i % 2 ? 23.0 : -23.0));
+        d += Vec2(noise(rng), noise(rng));
+        off[v].emplace_back(std::round(d.x()), std::round(d.y()));
+        const bool m = std::abs(off[v].back().x()) < 32 && std::abs(off[v].back().y()) < 32;
+        matched[v].push_back(m);
+        inside += in_window;
+      }
+      present = present && inside >= 5;
+    }
+    if (present) traj.add(t, off[0], matched[0], off[1], matched[1]);
+    const ClosestApproach a = traj.predict(t);
+    // ArrivalDetector's rule: the frame nearest the predicted minimum (or past it), seen by most MFs.
+    if (present && k > 0 && atClosestApproach(a, t, period, ArrivalTrajectoryOptions{})) r.fired = k;
+    if (std::getenv("DBG") && a.valid) std::printf("%d t* %.2f +- %.3f now %.2f worst %.2f frames %d sig %.2f %.2f\n", k, a.t, a.t_sigma, a.now_px, a.worst_px, a.frames, a.sigma_px[0], a.sigma_px[1]);
+  }
+  return r;
+}
+
+TEST(ArrivalTrajectory, FiresWithinOneFrameOfTheClosestApproachAtAnyFrameRate) {
+  const Scene s = doorAllLike();
+  for (double fps : {0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 30.0})
+    for (unsigned seed : {1u, 2u, 3u}) {
+      const Firing r = run(s, fps, seed);
+      ASSERT_GE(r.fired, 0) << fps << " Hz, seed " << seed;
+      // At the closest approach itself the occluder has just left; the first frame after it
+      // where most MFs are seen is the one the rule may fire in.
+      EXPECT_LE(std::abs(r.fired - r.closest), 1) << fps << " Hz, seed " << seed << ": fired at frame " << r.fired
+                                                  << ", closest approach at frame " << r.closest;
+    }
+}
+
+TEST(ArrivalTrajectory, PredictsTheWorstMfAtTheClosestApproach) {
+  const Scene s = doorAllLike();
+  ArrivalTrajectory traj(s.init[0], s.init[1]);
+  // Exact offsets over the approach (10 Hz, 6 s before the minimum).
+  double t_min = 0.0, best = 1e9;
+  for (double t = 0.0; t < 40.0; t += 0.001)
+    if (s.worst(t) < best) best = s.worst(t), t_min = t;
+  for (double t = t_min - 8.0; t < t_min - 2.0; t += 0.1) {
+    std::vector<Vec2> off[2];
+    std::vector<char> m[2];
+    for (int v = 0; v < 2; ++v)
+      for (size_t i = 0; i < 10; ++i) off[v].push_back(s.offset(v, i, t)), m[v].push_back(1);
+    traj.add(t, off[0], m[0], off[1], m[1]);
+  }
+  const ClosestApproach a = traj.predict(t_min - 2.0);
+  ASSERT_TRUE(a.valid);
+  // Exact data: the model is the generator, so only the search tolerance remains.
+  EXPECT_NEAR(a.t, t_min, 0.01);
+  EXPECT_NEAR(a.worst_px, best, 0.01);
+  EXPECT_NEAR(a.now_px, s.worst(t_min - 2.0), 0.01);
+}
+
+TEST(ArrivalTrajectory, NoPredictionWithoutMeasuredMotion) {
+  const Scene s = doorAllLike();
+  ArrivalTrajectory traj(s.init[0], s.init[1]);
+  // A standing panel: integer offsets jitter by a pixel, the velocity is noise.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> jitter(-1, 1);
+  for (int k = 0; k < 30; ++k) {
+    std::vector<Vec2> off[2];
+    std::vector<char> m[2];
+    for (int v = 0; v < 2; ++v)
+      for (size_t i = 0; i < 10; ++i) off[v].emplace_back(-20 + jitter(rng), jitter(rng)), m[v].push_back(1);
+    traj.add(k * 0.1, off[0], m[0], off[1], m[1]);
+    EXPECT_FALSE(traj.predict(k * 0.1).valid) << "frame " << k;
+  }
+}
+
+}  // namespace
+}  // namespace pm
