@@ -6,9 +6,12 @@
 // minMaxLoc it replaced, on the half-resolution (10x10 in 42x42) and full-resolution (21x21 in
 // 25x25) windows of the arrival rule at +-32 px.
 
+#include <cmath>
+
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/tracking/arrival_trajectory.h"
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/zncc_peak.h"
 #include "engine/tracking/setup_controller.h"
@@ -90,6 +93,28 @@ void BM_MfSearch_MatchTemplate(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_MfSearch_MatchTemplate)->Arg(1)->Arg(0)->ArgName("half_res")->Unit(benchmark::kMicrosecond);
+
+// The closest-approach prediction alone at its computation bound (max_frames present frames of 10
+// MFs per view), per frame: one frame's consensus plus the fit of every stored frame.
+void BM_ArrivalTrajectory_AddAndPredict(benchmark::State& st) {
+  auto& s = state();
+  pm::ArrivalTrajectory traj(s.init.mf_left, s.init.mf_right);
+  const size_t n = s.init.mf_left.size();
+  std::vector<pm::Vec2> off(n);
+  std::vector<char> matched(n, 1);
+  double t = 0.0;
+  auto frame = [&] {
+    t += 1.0 / 30.0;
+    for (size_t i = 0; i < n; ++i) off[i] = pm::Vec2(std::round(-30.0 + 5.5 * t + 0.04 * double(i)), -2.0);
+    traj.add(t, off, matched, off, matched);
+  };
+  for (int k = 0; k < pm::ArrivalTrajectoryOptions{}.max_frames; ++k) frame();
+  for (auto _ : st) {
+    frame();
+    benchmark::DoNotOptimize(traj.predict(t));
+  }
+}
+BENCHMARK(BM_ArrivalTrajectory_AddAndPredict)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -155,9 +155,9 @@ struct ArrivalTrajectoryOptions {
   double max_sigma_periods = 0.5;
   // ...unless the minimum is past by this many standard errors (99.9% one-sided).
   double passed_sigmas = 3.0;
-  // Computation bound: only the latest frames are fitted. The approach to the minimum is covered
-  // at any rate the station runs: 32 px at 1.5 cm/s and 30 Hz (0.19 px/frame) take ~170 frames.
-  int max_frames = 256;
+  // Computation bound (detection <= 1 ms per frame pair): only the latest frames are fitted. At
+  // 30 Hz and 1.5 cm/s (0.19 px/frame) 128 frames still span 24 px of the approach.
+  int max_frames = 128;
 };
 
 struct DetectionOptions {
