@@ -6,8 +6,6 @@
 // the closest approach, at any frame rate from 0.5 to 30 Hz.
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -96,7 +94,6 @@ Firing run(const Scene& s, double fps, unsigned seed) {
     const ClosestApproach a = traj.predict(t);
     // ArrivalDetector's rule: the frame nearest the predicted minimum (or past it), seen by most MFs.
     if (present && k > 0 && atClosestApproach(a, t, period, ArrivalTrajectoryOptions{})) r.fired = k;
-    if (std::getenv("DBG") && a.valid) std::printf("%d t* %.2f +- %.3f now %.2f worst %.2f frames %d sig %.2f %.2f\n", k, a.t, a.t_sigma, a.now_px, a.worst_px, a.frames, a.sigma_px[0], a.sigma_px[1]);
   }
   return r;
 }
