@@ -46,3 +46,8 @@ panelmark_test(test_corner_model_fit
   SOURCES test_corner_model_fit.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Detection's closest-approach prediction on synthetic arrivals at 0.5 to 30 Hz.
+panelmark_test(test_arrival_trajectory
+  SOURCES test_arrival_trajectory.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
