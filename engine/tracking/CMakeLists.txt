@@ -4,6 +4,8 @@ target_sources(pm_engine PRIVATE
   mf_refinement.cpp
   corner_edge_refinement.cpp
   stereo_corner_refinement.cpp
+  hole_centre_refinement.cpp
+  silhouette_corner_refinement.cpp
   topology_buffers.cpp
   lk_registration.cpp
   coarse_gate.cpp

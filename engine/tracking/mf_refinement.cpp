@@ -25,8 +25,10 @@ cv::Rect mfRoi(const std::vector<Vec2>& points, int reserve, cv::Size image) {
   return cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)) & cv::Rect(0, 0, image.width, image.height);
 }
 
-RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
-                     const MfRefinementOptions& o) {
+namespace {
+
+RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
+                           const MfRefinementOptions& o) {
   RefinedMfs out{approx, std::vector<bool>(approx.size(), false),
                  std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled), approx};
   const cv::Rect roi = mfRoi(approx, o.roi_reserve_px, grey.size());
@@ -73,6 +75,24 @@ RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
       out.points[i] = e.point;
       out.edge_status[i] = e.status;
     }
+  }
+  return out;
+}
+
+}  // namespace
+
+RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx, const MfRefinementOptions& o) {
+  RefinedMfs out = refineCornerMfs(grey, approx, o);
+  out.hole.assign(approx.size(), HoleCentreResult{});
+  if (!o.hole_centre.enabled || approx.empty() || grey.type() != CV_8UC1) return out;
+  const cv::Rect roi = mfRoi(approx, o.roi_reserve_px, grey.size());
+  const double noise = estimateNoiseSigma(grey(roi));
+  for (size_t i = 0; i < approx.size(); ++i) {
+    out.hole[i] = refineHoleCentre(grey, approx[i], o.window_px / 2.0, noise, o.hole_centre);
+    if (out.hole[i].status != HoleCentreStatus::Refined) continue;
+    out.points[i] = out.subpix_points[i] = out.hole[i].centre;
+    out.refined[i] = true;
+    out.edge_status[i] = CornerEdgeStatus::Disabled;
   }
   return out;
 }

@@ -4,7 +4,8 @@
 // the image), corners are refined to sub-pixel accuracy, and each MF takes the corner nearest
 // to it inside its 9x9 window. An MF without a corner in its window keeps its position.
 // Optionally (options.edge_intersection, our addition) the chosen corner is then moved to the
-// intersection of the straight edges meeting there (corner_edge_refinement.h).
+// intersection of the straight edges meeting there (corner_edge_refinement.h). Last, an MF whose
+// window holds a round hole takes the hole's fitted centre (options.hole_centre, our addition).
 
 #include <vector>
 
@@ -12,6 +13,7 @@
 
 #include "engine/geometry/types.h"
 #include "engine/tracking/corner_edge_refinement.h"
+#include "engine/tracking/hole_centre_refinement.h"
 #include "engine/tracking/setup_options.h"
 
 namespace pm {
@@ -26,6 +28,9 @@ struct RefinedMfs {
   // (Disabled also for an MF without a corner).
   std::vector<CornerEdgeStatus> edge_status;
   std::vector<Vec2> subpix_points;  // the cornerSubPix (or unchanged) positions, before the edges
+  // Per MF: the round-hole test (hole_centre_refinement.h). When Refined, the disk centre is the
+  // MF's point (and its subpix point), whatever the corner detector found.
+  std::vector<HoleCentreResult> hole;
 };
 
 // `grey` is CV_8UC1. Positions outside the image stay unrefined.

@@ -18,10 +18,15 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerEdgeOptions, enabled, oute
                                                 min_span_px, max_line_offset_px, min_angle_deg, max_shift_px,
                                                 max_through_fraction, arm_length_px, arm_min_gradient_ratio,
                                                 arm_max_gap_px, iterations)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HoleCentreOptions, enabled, min_radius_px, max_radius_px,
+                                                log_sigma_min_px, log_sigma_max_px, log_scales, min_blur_px,
+                                                max_blur_px, margin_blur_widths, max_iterations,
+                                                noise_sigma_grey, min_contrast_sigma, max_residual_sigma,
+                                                max_centre_std_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_level, min_distance_px,
                                                 roi_reserve_px, window_px, block_size, max_corners,
                                                 subpix_half_window, subpix_max_iterations, subpix_epsilon,
-                                                edge_intersection)
+                                                edge_intersection, hole_centre)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoCornerOptions, enabled, edges, lk_window_px,
                                                 lk_max_iterations, lk_epsilon, max_disagreement_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,
@@ -30,8 +35,13 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_
                                                 flow_tol_px, accept_radius_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SignaturePatchOptions, patch_px, bdiff_ratio,
                                                 max_over_mf_roi, min_threshold_grey)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SilhouetteCornerOptions, enabled, arm_px, seed_step_px,
+                                                seed_directions, min_blur_px, max_blur_px, fixed_blur_px, panel_plane,
+                                                max_iterations,
+                                                min_angle_deg, min_contrast_sigma, max_residual_sigma,
+                                                max_vertex_std_px, max_vertex_std_click_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
-                                                sampson_iterations, stereo_corner, stereo_restore_epipolar_px)
+                                                sampson_iterations, stereo_corner, stereo_restore_epipolar_px, silhouette)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similarity_min,
                                                 arrival_camera, required_mfs,
                                                 localization_tolerance_px, max_similarity_threshold,

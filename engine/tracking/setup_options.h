@@ -3,7 +3,9 @@
 // (4.2.4) and re-initialization (4.2.2, 5.4.3.2), as a named field with its thesis section.
 // A panel type's configuration (panel_type_config.h) can set any of them.
 
+#include "engine/tracking/hole_centre_refinement.h"
 #include "engine/tracking/initialization_data.h"
+#include "engine/tracking/silhouette_corner_refinement.h"
 
 namespace pm {
 
@@ -92,6 +94,9 @@ struct MfRefinementOptions {
   int subpix_max_iterations = 40;
   double subpix_epsilon = 0.01;  // px
   CornerEdgeOptions edge_intersection;  // after cornerSubPix; our addition (see above)
+  // Round-hole MFs: a fitted disk centre replaces the corner when the patch is a disk (our
+  // addition; hole_centre_refinement.h).
+  HoleCentreOptions hole_centre;
 };
 
 // Stereo-consistent corner refinement (our addition beyond 4.2.1 / 5.4.3.1;
@@ -176,6 +181,9 @@ struct SetupOptions {
   // in its window but the MF's own LK match refines to one lying within this distance of the CamL
   // MF's epipolar line (F from the calibration, ideal pixels), the LK match is kept. 0 = off.
   double stereo_restore_epipolar_px = 1.0;
+  // Our addition: MFs on the panel's silhouette are refined against the background frame, in
+  // both views after the steps above (silhouette_corner_refinement.h).
+  SilhouetteCornerOptions silhouette;
 };
 
 struct DetectionOptions {

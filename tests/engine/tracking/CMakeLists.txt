@@ -41,3 +41,9 @@ panelmark_test(test_tracking_light_sim
   SOURCES test_tracking_light_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Set-up of round-hole and silhouette-corner MFs (the fender) against the truth; the door's set-up
+# unchanged. Renders one frame of each.
+panelmark_test(test_fender_setup
+  SOURCES test_fender_setup.cpp
+  LIBS pm_engine
+  LABELS engine tracking)

@@ -1,0 +1,236 @@
+#include "engine/tracking/silhouette_corner_refinement.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace pm {
+namespace {
+
+constexpr int kParams = 8;  // vx, vy (from start), a1, a2 (edge normal angles), s, p0, p1, p2
+using Params = Eigen::Matrix<double, kParams, 1>;
+using Normal = Eigen::Matrix<double, kParams, kParams>;
+
+struct Pixel {
+  double dx, dy;  // from the start point
+  double i, b;    // image and background grey
+};
+
+double phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }  // standard normal CDF
+
+double wedge(const Params& q, double dx, double dy) {
+  const double ex = dx - q[0], ey = dy - q[1];
+  const double d1 = std::cos(q[2]) * ex + std::sin(q[2]) * ey;
+  const double d2 = std::cos(q[3]) * ex + std::sin(q[3]) * ey;
+  return phi(d1 / q[4]) * phi(d2 / q[4]);
+}
+
+double residual(const Params& q, const Pixel& p) {
+  const double w = wedge(q, p.dx, p.dy);
+  const double panel = q[5] + q[6] * p.dx + q[7] * p.dy;
+  return p.i - (p.b + w * (panel - p.b));
+}
+
+std::vector<Pixel> disk(const cv::Mat& grey, const cv::Mat& bg, const Vec2& start, const Vec2& centre, double radius,
+                        bool* inside) {
+  std::vector<Pixel> out;
+  const int x0 = static_cast<int>(std::floor(centre.x() - radius)), x1 = static_cast<int>(std::ceil(centre.x() + radius));
+  const int y0 = static_cast<int>(std::floor(centre.y() - radius)), y1 = static_cast<int>(std::ceil(centre.y() + radius));
+  *inside = x0 >= 0 && y0 >= 0 && x1 < grey.cols && y1 < grey.rows;
+  if (!*inside) return out;
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x)
+      if ((Vec2(x, y) - centre).squaredNorm() <= radius * radius)
+        out.push_back({x - start.x(), y - start.y(), double(grey.at<uchar>(y, x)), double(bg.at<uchar>(y, x))});
+  return out;
+}
+
+// Best wedge on the seed grid (blur 1 px, constant panel grey in closed form).
+Params seedGrid(const std::vector<Pixel>& px, double half, const SilhouetteCornerOptions& o) {
+  const int nd = std::max(4, o.seed_directions);
+  const int steps = std::max(0, static_cast<int>(std::floor(half / o.seed_step_px)));
+  const double min_sep = o.min_angle_deg * M_PI / 180.0;
+  Params best = Params::Zero();
+  double best_cost = std::numeric_limits<double>::max();
+  std::vector<std::vector<double>> ph(static_cast<size_t>(nd), std::vector<double>(px.size()));
+  for (int iy = -steps; iy <= steps; ++iy)
+    for (int ix = -steps; ix <= steps; ++ix) {
+      const double vx = ix * o.seed_step_px, vy = iy * o.seed_step_px;
+      for (int k = 0; k < nd; ++k) {
+        const double a = 2 * M_PI * k / nd, c = std::cos(a), s = std::sin(a);
+        for (size_t n = 0; n < px.size(); ++n) ph[k][n] = phi(c * (px[n].dx - vx) + s * (px[n].dy - vy));
+      }
+      for (int k1 = 0; k1 < nd; ++k1)
+        for (int k2 = k1 + 1; k2 < nd; ++k2) {
+          // Interior angle pi - angle(n1, n2) within [min, pi - min].
+          const double between = 2 * M_PI * (k2 - k1) / nd;
+          const double normals = std::min(between, 2 * M_PI - between);
+          if (normals < min_sep || normals > M_PI - min_sep) continue;
+          double syy = 0, swy = 0, sww = 0;
+          for (size_t n = 0; n < px.size(); ++n) {
+            const double w = ph[k1][n] * ph[k2][n];
+            const double y = px[n].i - px[n].b + w * px[n].b;
+            syy += y * y;
+            swy += w * y;
+            sww += w * w;
+          }
+          const double cost = sww > 1e-9 ? syy - swy * swy / sww : syy;
+          if (cost < best_cost) {
+            best_cost = cost;
+            best << vx, vy, 2 * M_PI * k1 / nd, 2 * M_PI * k2 / nd, 1.0, sww > 1e-9 ? swy / sww : 0.0, 0, 0;
+          }
+        }
+    }
+  return best;
+}
+
+struct Fit {
+  Params q;
+  Normal normal;
+  double rms = 0.0;
+  bool ok = false;
+};
+
+Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteCornerOptions& o) {
+  auto cost = [&](const Params& p) {
+    double c = 0;
+    for (const auto& v : px) {
+      const double e = residual(p, v);
+      c += e * e;
+    }
+    return c;
+  };
+  auto linearize = [&](const Params& p, Normal& n, Params& g) {
+    n.setZero();
+    g.setZero();
+    const std::array<double, kParams> h = {1e-4, 1e-4, 1e-5, 1e-5, 1e-5, 1e-3, 1e-5, 1e-5};
+    Eigen::Matrix<double, kParams, 1> j;
+    for (const auto& v : px) {
+      const double e = residual(p, v);
+      for (int k = 0; k < kParams; ++k) {
+        Params d = p;
+        d[k] += h[k];
+        j[k] = -(residual(d, v) - e) / h[k];  // d model / d param
+      }
+      n += j * j.transpose();
+      g += j * e;
+    }
+    // Fixed parameters: identity rows, no gradient.
+    auto fix = [&](int k) { n.row(k).setZero(); n.col(k).setZero(); n(k, k) = 1.0; g[k] = 0.0; };
+    if (o.fixed_blur_px > 0) fix(4);
+    if (!o.panel_plane) { fix(6); fix(7); }
+  };
+  Fit fit;
+  Normal n;
+  Params g;
+  double c = cost(q);
+  linearize(q, n, g);
+  double lambda = 1e-3;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    Normal a = n;
+    a.diagonal() += lambda * n.diagonal().cwiseMax(1e-9);
+    const Params step = a.ldlt().solve(g);
+    if (!step.allFinite()) break;
+    Params t = q + step;
+    if (o.fixed_blur_px <= 0) t[4] = std::clamp(t[4], o.min_blur_px, o.max_blur_px);
+    const double ct = cost(t);
+    if (ct < c) {
+      const bool small = step.head<2>().norm() < 1e-4;
+      q = t;
+      c = ct;
+      linearize(q, n, g);
+      lambda = std::max(lambda / 10.0, 1e-9);
+      if (small) break;
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e8) break;
+    }
+  }
+  fit.q = q;
+  fit.normal = n;
+  fit.rms = std::sqrt(c / std::max<double>(1.0, static_cast<double>(px.size()) - kParams));
+  fit.ok = q.allFinite();
+  return fit;
+}
+
+}  // namespace
+
+const char* silhouetteCornerStatusName(SilhouetteCornerStatus s) {
+  switch (s) {
+    case SilhouetteCornerStatus::Refined: return "refined";
+    case SilhouetteCornerStatus::Disabled: return "disabled";
+    case SilhouetteCornerStatus::OutsideImage: return "outside_image";
+    case SilhouetteCornerStatus::NoFit: return "no_fit";
+    case SilhouetteCornerStatus::LowContrast: return "low_contrast";
+    case SilhouetteCornerStatus::Residual: return "residual";
+    case SilhouetteCornerStatus::Imprecise: return "imprecise";
+  }
+  return "unknown";
+}
+
+SilhouetteCornerResult refineSilhouetteCorner(const cv::Mat& grey, const cv::Mat& bg, const Vec2& start, double half,
+                                              double noise_sigma, const SilhouetteCornerOptions& o,
+                                              bool start_is_corner) {
+  SilhouetteCornerResult out{start};
+  if (!o.enabled) return out;
+  out.status = SilhouetteCornerStatus::OutsideImage;
+  if (grey.type() != CV_8UC1 || bg.type() != CV_8UC1 || grey.size() != bg.size() || !start.allFinite() ||
+      noise_sigma <= 0)
+    return out;
+  bool inside = false;
+  const std::vector<Pixel> wide = disk(grey, bg, start, start, half + o.arm_px, &inside);
+  if (!inside) return out;
+  out.status = SilhouetteCornerStatus::NoFit;
+  Params seed = seedGrid(wide, half, o);
+  if (o.fixed_blur_px > 0) seed[4] = o.fixed_blur_px;
+  Fit fit = levenbergMarquardt(wide, seed, o);
+  if (!fit.ok) return out;
+  // Second pass on the arms' disk around the fitted vertex.
+  const std::vector<Pixel> near = disk(grey, bg, start, start + fit.q.head<2>(), o.arm_px, &inside);
+  if (!inside) return out;
+  fit = levenbergMarquardt(near, fit.q, o);
+  if (!fit.ok) return out;
+  const Params& q = fit.q;
+  const double normals = std::acos(std::clamp(std::cos(q[2] - q[3]), -1.0, 1.0));
+  out.angle_deg = 180.0 - normals * 180.0 / M_PI;
+  if (std::abs(q[0]) > half || std::abs(q[1]) > half || out.angle_deg < o.min_angle_deg ||
+      out.angle_deg > 180.0 - o.min_angle_deg)
+    return out;
+  double contrast = 0;
+  int edge = 0;
+  for (const auto& v : near) {
+    const double w = wedge(q, v.dx, v.dy);
+    if (w <= 0.2 || w >= 0.8) continue;
+    contrast += std::abs(q[5] + q[6] * v.dx + q[7] * v.dy - v.b);
+    ++edge;
+  }
+  if (edge == 0) return out;
+  out.contrast_sigma = contrast / edge / noise_sigma;
+  out.residual_sigma = fit.rms / noise_sigma;
+  if (out.contrast_sigma < o.min_contrast_sigma) {
+    out.status = SilhouetteCornerStatus::LowContrast;
+    return out;
+  }
+  if (out.residual_sigma > o.max_residual_sigma) {
+    out.status = SilhouetteCornerStatus::Residual;
+    return out;
+  }
+  // Covariance with the residual's own scale (both frames' noise and any model misfit), at least
+  // one frame's noise.
+  const double scale = std::max(fit.rms, noise_sigma);
+  const Normal cov = fit.normal.ldlt().solve(Normal::Identity()) * (scale * scale);
+  out.vertex_std_px = std::sqrt(std::max(cov(0, 0), cov(1, 1)));
+  if (!std::isfinite(out.vertex_std_px) || out.vertex_std_px > (start_is_corner ? o.max_vertex_std_px : o.max_vertex_std_click_px)) {
+    out.status = SilhouetteCornerStatus::Imprecise;
+    return out;
+  }
+  out.vertex = start + q.head<2>();
+  out.status = SilhouetteCornerStatus::Refined;
+  return out;
+}
+
+}  // namespace pm
