@@ -36,8 +36,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SignaturePatchOptions, patch_px, bdiff_ratio,
                                                 max_over_mf_roi, min_threshold_grey)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SilhouetteCornerOptions, enabled, arm_px, seed_step_px,
-                                                seed_directions, min_blur_px, max_blur_px, fixed_blur_px, panel_plane,
-                                                max_iterations,
+                                                seed_directions, min_blur_px, max_blur_px, max_iterations,
                                                 min_angle_deg, min_contrast_sigma, max_residual_sigma,
                                                 max_vertex_std_px, max_vertex_std_click_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,

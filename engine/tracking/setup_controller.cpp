@@ -31,27 +31,44 @@ Expected<cv::Mat> greyFrame(const cv::Mat& m, const char* name, const PinholeCam
 
 // Hole and silhouette refinements (our additions; hole_centre_refinement.h,
 // silhouette_corner_refinement.h) as events, and the silhouette fit of every MF that is not a hole.
+// With `guide` (the other view's fits), an MF whose own fit fails is fitted again with the other
+// view's edge directions; with `guided_only`, only that second fit runs, for MFs not yet Refined in
+// `results` (CamL, once CamR's fits are known).
 void refineSilhouettes(const cv::Mat& grey, const cv::Mat& background, std::vector<Vec2>& points,
                        std::vector<bool>& refined, const std::vector<HoleCentreResult>& holes,
-                       const SetupOptions& o, View view, std::vector<SupervisionEvent>& events) {
+                       const SetupOptions& o, View view, std::vector<SupervisionEvent>& events,
+                       std::vector<SilhouetteCornerResult>& results,
+                       const std::vector<SilhouetteCornerResult>* guide, bool guided_only) {
   const double half = o.refinement.window_px / 2.0;
   const double noise = estimateNoiseSigma(grey(mfRoi(points, o.refinement.roi_reserve_px, grey.size())));
+  results.resize(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     std::ostringstream s;
     if (i < holes.size() && holes[i].status == HoleCentreStatus::Refined) {
-      if (view == View::Left) {
+      if (view == View::Left && !guided_only) {
         s << "round hole: radius " << holes[i].radius_px << " px, contrast " << holes[i].contrast_grey
           << " grey, residual " << holes[i].residual_sigma << " sigma_n, centre std " << holes[i].centre_std_px << " px";
         events.push_back({"hole_centre", view, static_cast<int>(i), s.str()});
       }
       continue;
     }
-    const SilhouetteCornerResult r = refineSilhouetteCorner(grey, background, points[i], half, noise, o.silhouette,
-                                                             i < refined.size() && refined[i]);
+    const bool corner = i < refined.size() && refined[i];
+    const SilhouetteCornerResult* g =
+        guide && i < guide->size() && (*guide)[i].status == SilhouetteCornerStatus::Refined ? &(*guide)[i] : nullptr;
+    SilhouetteCornerResult r = results[i];
+    if (guided_only) {
+      if (r.status == SilhouetteCornerStatus::Refined || !g) continue;
+      r = refineSilhouetteCorner(grey, background, points[i], half, noise, o.silhouette, corner, g);
+    } else {
+      r = refineSilhouetteCorner(grey, background, points[i], half, noise, o.silhouette, corner);
+      if (r.status != SilhouetteCornerStatus::Refined && g)
+        r = refineSilhouetteCorner(grey, background, points[i], half, noise, o.silhouette, corner, g);
+    }
+    results[i] = r;
     if (r.status != SilhouetteCornerStatus::Refined) continue;
-    s << "silhouette vertex moved " << (r.vertex - points[i]).norm() << " px: angle " << r.angle_deg
-      << " deg, contrast " << r.contrast_sigma << " sigma_n, residual " << r.residual_sigma << " sigma_n, std "
-      << r.vertex_std_px << " px";
+    s << "silhouette vertex moved " << (r.vertex - points[i]).norm() << " px" << (g && guided_only ? " (edge directions of the other view)" : "")
+      << ": angle " << r.angle_deg << " deg, contrast " << r.contrast_sigma << " sigma_n, residual "
+      << r.residual_sigma << " sigma_n, std " << r.vertex_std_px << " px";
     events.push_back({"silhouette_corner", view, static_cast<int>(i), s.str()});
     points[i] = r.vertex;
     if (i < refined.size()) refined[i] = true;
@@ -88,13 +105,18 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
     if (!left.refined[i])
       rep.events.push_back({"not_refined", View::Left, static_cast<int>(i),
                             "no Shi-Tomasi corner in the 9x9 window; the click is kept"});
-  refineSilhouettes(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events);
+  std::vector<SilhouetteCornerResult> sil_left, sil_right;
+  refineSilhouettes(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events, sil_left,
+                    nullptr, false);
   // 4.2.1 / 5.4.3.1: CamR correspondences.
   auto stereo = matchStereoMfs(*il, *ir, left.points, o.stereo_lk, o.gate, o.refinement, &rep.events,
                                &rig, o.stereo_restore_epipolar_px);
   if (!stereo) return makeError("set-up: " + stereo.message());
   rep.refined_right = stereo->refined;
-  refineSilhouettes(*ir, *br, stereo->right, rep.refined_right, left.hole, o, View::Right, rep.events);
+  refineSilhouettes(*ir, *br, stereo->right, rep.refined_right, left.hole, o, View::Right, rep.events, sil_right,
+                    &sil_left, false);
+  refineSilhouettes(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events, sil_left,
+                    &sil_right, true);
   std::vector<Vec2> mfl = left.points, mfr = stereo->right;
   std::vector<bool> both(mfl.size());
   for (size_t i = 0; i < both.size(); ++i) both[i] = left.refined[i] && stereo->refined[i];

@@ -50,8 +50,11 @@ std::vector<Pixel> disk(const cv::Mat& grey, const cv::Mat& bg, const Vec2& star
 }
 
 // Best wedge on the seed grid (blur 1 px, constant panel grey in closed form).
-Params seedGrid(const std::vector<Pixel>& px, double half, const SilhouetteCornerOptions& o) {
-  const int nd = std::max(4, o.seed_directions);
+// `guide`: only its two normals are tried.
+Params seedGrid(const std::vector<Pixel>& px, double half, const SilhouetteCornerOptions& o,
+                const SilhouetteCornerResult* guide) {
+  const int nd = guide ? 2 : std::max(4, o.seed_directions);
+  auto angle = [&](int k) { return guide ? guide->normal_rad[k] : 2 * M_PI * k / nd; };
   const int steps = std::max(0, static_cast<int>(std::floor(half / o.seed_step_px)));
   const double min_sep = o.min_angle_deg * M_PI / 180.0;
   Params best = Params::Zero();
@@ -61,15 +64,14 @@ Params seedGrid(const std::vector<Pixel>& px, double half, const SilhouetteCorne
     for (int ix = -steps; ix <= steps; ++ix) {
       const double vx = ix * o.seed_step_px, vy = iy * o.seed_step_px;
       for (int k = 0; k < nd; ++k) {
-        const double a = 2 * M_PI * k / nd, c = std::cos(a), s = std::sin(a);
+        const double a = angle(k), c = std::cos(a), s = std::sin(a);
         for (size_t n = 0; n < px.size(); ++n) ph[k][n] = phi(c * (px[n].dx - vx) + s * (px[n].dy - vy));
       }
       for (int k1 = 0; k1 < nd; ++k1)
         for (int k2 = k1 + 1; k2 < nd; ++k2) {
           // Interior angle pi - angle(n1, n2) within [min, pi - min].
-          const double between = 2 * M_PI * (k2 - k1) / nd;
-          const double normals = std::min(between, 2 * M_PI - between);
-          if (normals < min_sep || normals > M_PI - min_sep) continue;
+          const double normals = std::acos(std::clamp(std::cos(angle(k2) - angle(k1)), -1.0, 1.0));
+          if (!guide && (normals < min_sep || normals > M_PI - min_sep)) continue;
           double syy = 0, swy = 0, sww = 0;
           for (size_t n = 0; n < px.size(); ++n) {
             const double w = ph[k1][n] * ph[k2][n];
@@ -81,7 +83,7 @@ Params seedGrid(const std::vector<Pixel>& px, double half, const SilhouetteCorne
           const double cost = sww > 1e-9 ? syy - swy * swy / sww : syy;
           if (cost < best_cost) {
             best_cost = cost;
-            best << vx, vy, 2 * M_PI * k1 / nd, 2 * M_PI * k2 / nd, 1.0, sww > 1e-9 ? swy / sww : 0.0, 0, 0;
+            best << vx, vy, angle(k1), angle(k2), guide ? guide->blur_px : 1.0, sww > 1e-9 ? swy / sww : 0.0, 0, 0;
           }
         }
     }
@@ -95,7 +97,8 @@ struct Fit {
   bool ok = false;
 };
 
-Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteCornerOptions& o) {
+// `guided`: the edge normals and the blur stay as given.
+Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteCornerOptions& o, bool guided) {
   auto cost = [&](const Params& p) {
     double c = 0;
     for (const auto& v : px) {
@@ -121,8 +124,11 @@ Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteC
     }
     // Fixed parameters: identity rows, no gradient.
     auto fix = [&](int k) { n.row(k).setZero(); n.col(k).setZero(); n(k, k) = 1.0; g[k] = 0.0; };
-    if (o.fixed_blur_px > 0) fix(4);
-    if (!o.panel_plane) { fix(6); fix(7); }
+    if (guided) {
+      fix(2);
+      fix(3);
+      fix(4);
+    }
   };
   Fit fit;
   Normal n;
@@ -136,7 +142,7 @@ Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteC
     const Params step = a.ldlt().solve(g);
     if (!step.allFinite()) break;
     Params t = q + step;
-    if (o.fixed_blur_px <= 0) t[4] = std::clamp(t[4], o.min_blur_px, o.max_blur_px);
+    t[4] = std::clamp(t[4], o.min_blur_px, o.max_blur_px);
     const double ct = cost(t);
     if (ct < c) {
       const bool small = step.head<2>().norm() < 1e-4;
@@ -174,7 +180,7 @@ const char* silhouetteCornerStatusName(SilhouetteCornerStatus s) {
 
 SilhouetteCornerResult refineSilhouetteCorner(const cv::Mat& grey, const cv::Mat& bg, const Vec2& start, double half,
                                               double noise_sigma, const SilhouetteCornerOptions& o,
-                                              bool start_is_corner) {
+                                              bool start_is_corner, const SilhouetteCornerResult* guide) {
   SilhouetteCornerResult out{start};
   if (!o.enabled) return out;
   out.status = SilhouetteCornerStatus::OutsideImage;
@@ -185,16 +191,18 @@ SilhouetteCornerResult refineSilhouetteCorner(const cv::Mat& grey, const cv::Mat
   const std::vector<Pixel> wide = disk(grey, bg, start, start, half + o.arm_px, &inside);
   if (!inside) return out;
   out.status = SilhouetteCornerStatus::NoFit;
-  Params seed = seedGrid(wide, half, o);
-  if (o.fixed_blur_px > 0) seed[4] = o.fixed_blur_px;
-  Fit fit = levenbergMarquardt(wide, seed, o);
+  if (guide && guide->status != SilhouetteCornerStatus::Refined) guide = nullptr;
+  Fit fit = levenbergMarquardt(wide, seedGrid(wide, half, o, guide), o, guide != nullptr);
   if (!fit.ok) return out;
   // Second pass on the arms' disk around the fitted vertex.
   const std::vector<Pixel> near = disk(grey, bg, start, start + fit.q.head<2>(), o.arm_px, &inside);
   if (!inside) return out;
-  fit = levenbergMarquardt(near, fit.q, o);
+  fit = levenbergMarquardt(near, fit.q, o, guide != nullptr);
   if (!fit.ok) return out;
   const Params& q = fit.q;
+  out.normal_rad[0] = q[2];
+  out.normal_rad[1] = q[3];
+  out.blur_px = q[4];
   const double normals = std::acos(std::clamp(std::cos(q[2] - q[3]), -1.0, 1.0));
   out.angle_deg = 180.0 - normals * 180.0 / M_PI;
   if (std::abs(q[0]) > half || std::abs(q[1]) > half || out.angle_deg < o.min_angle_deg ||

@@ -33,10 +33,6 @@ struct SilhouetteCornerOptions {
   // Edge blur bounds (simulator optics 0.7 px plus the pixel; real lenses up to ~2 px).
   double min_blur_px = 0.3;
   double max_blur_px = 2.5;
-  // Fewer parameters for faint corners (tried on the fender's 4-6 sigma_n corners: they stay
-  // imprecise, and strong corners fit worse), so off by default.
-  double fixed_blur_px = 0.0;  // > 0: the blur is this, not fitted
-  bool panel_plane = true;     // false: constant panel grey over the patch
   int max_iterations = 40;  // Levenberg-Marquardt iterations per pass
   // The vertex is defined only between edges at least this far from parallel: a normal error e of
   // one edge moves the vertex by e / sin(angle) (x2 at 30 deg); CornerEdgeOptions::min_angle_deg.
@@ -77,13 +73,20 @@ struct SilhouetteCornerResult {
   double contrast_sigma = 0.0;        // mean |P - B| on the edges / sigma_n
   double residual_sigma = 0.0;        // residual RMS / sigma_n
   double vertex_std_px = 0.0;         // larger axis standard deviation
+  double normal_rad[2] = {0.0, 0.0};  // the edges' inward normals (image angles), when a fit ran
+  double blur_px = 0.0;
 };
 
 // `grey` and `background` CV_8UC1 of the same size; the vertex must lie within `window_half_px` of
 // `start` per axis (the MF's window, 4.2.1); `noise_sigma` of one frame; `start_is_corner`: the
 // start point is a refined corner (max_vertex_std_px applies), not a click (..._click_px).
+// `guide`: the same MF's Refined fit in the other view. Its edge directions and blur are then
+// kept (the views, ~8 deg apart, see a silhouette's edges at the same image angles to ~1-2 deg:
+// fender seed 1-2 interior angles differ by 0.1-2.5 deg), leaving the vertex and the panel's
+// shading to fit: a corner too faint for the full fit in this view can still be placed.
 SilhouetteCornerResult refineSilhouetteCorner(const cv::Mat& grey, const cv::Mat& background, const Vec2& start,
                                               double window_half_px, double noise_sigma,
-                                              const SilhouetteCornerOptions& options, bool start_is_corner = true);
+                                              const SilhouetteCornerOptions& options, bool start_is_corner = true,
+                                              const SilhouetteCornerResult* guide = nullptr);
 
 }  // namespace pm

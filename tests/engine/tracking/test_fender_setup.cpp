@@ -188,8 +188,12 @@ TEST(FenderSetup, HoleAndSilhouetteMfsMatchTheTruthInBothViews) {
   // (30-45 grey levels against the wall). Tolerance: the fits' own acceptance (hole centre std
   // <= 0.15 px, vertex std <= 0.25 px) plus Sampson's shift of up to half the epipolar distance
   // of the other MFs' pair (< 0.2 px here).
-  for (int i : {7, 8, 9, 0, 1, 2}) {
-    const double tol = i >= 7 ? 0.3 : 0.5;
+  // MFs 3-5 (rear bottom, wheel-arch corners: 4-20 sigma_n) are refined from the click in at least
+  // one view by the fits that promise a vertex std <= 0.6 px; bound 1 px (below every click error
+  // of this render, 1.3-4.2 px; without the fits: L 3.95 px at MF 5, R 5.36 px at MF 3).
+  // MF 6 (front bottom: 1.3-3 sigma_n in CamL) has no usable contrast in CamL: not asserted.
+  for (int i : {7, 8, 9, 0, 1, 2, 3, 4, 5}) {
+    const double tol = i >= 7 ? 0.3 : i <= 2 ? 0.5 : 1.0;
     const double el = (on->data.mf_left[i] - truth->init.mf_left[i]).norm();
     const double er = (on->data.mf_right[i] - truth->init.mf_right[i]).norm();
     const double bl = (off->data.mf_left[i] - truth->init.mf_left[i]).norm();
