@@ -291,6 +291,9 @@ PanelErrors measurePanel(const std::string& dir) {
   MfRefinementOptions off, on;
   off.edge_intersection.enabled = false;
   on.edge_intersection.enabled = true;
+  // The corner refinements alone: the fender's holes would take their disk centres in both
+  // (hole_centre_refinement.h) and only shrink the denominator of the ratios below.
+  off.hole_centre.enabled = on.hole_centre.enabled = false;
   const size_t n = static_cast<size_t>(truth->mf_model.cols());
   std::vector<double> sum_off(n, 0.0), sum_on(n, 0.0);
   std::vector<int> count(n, 0);
