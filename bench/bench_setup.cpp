@@ -54,16 +54,18 @@ void BM_Reinitialization(benchmark::State& st) {
   // 0: plain LK registration (thesis); 1: whole-region search, ECC, per-view gate (the previous
   // default); 2: the default (per-MF vote search, ECC, rigid consensus of both views);
   // 3: the default without the ECC stages; 4: the default with the whole-region search instead of
-  // the per-MF vote; 5: the default with the exhaustive vote (every offset of every candidate).
+  // the per-MF vote; 5: the default with the exhaustive vote (every offset of every candidate);
+  // 6: the default with the round-hole centre fit (hole_centre_refinement.h) on in refineMfs.
   pm::ReinitializationOptions o;
   o.coarse_alignment = st.range(0) != 0;
   o.vote_search = o.rigid_consensus = st.range(0) >= 2;
   if (st.range(0) == 3) o.ecc_refinement = false;
   if (st.range(0) == 4) o.vote_search = false;
   if (st.range(0) == 5) o.vote_coarse_stride = 1;
+  if (st.range(0) == 6) o.refinement.hole_centre.enabled = true;
   for (auto _ : st) benchmark::DoNotOptimize(pm::reinitialize(s.init, s.scene.rig(), s.rotated.left, s.rotated.right, o));
 }
-BENCHMARK(BM_Reinitialization)->Arg(2)->Arg(5)->Arg(3)->Arg(4)->Arg(1)->Arg(0)->ArgName("variant")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reinitialization)->Arg(2)->Arg(6)->Arg(5)->Arg(3)->Arg(4)->Arg(1)->Arg(0)->ArgName("variant")->Unit(benchmark::kMillisecond);
 
 void BM_Setup(benchmark::State& st) {
   auto& s = state();

@@ -211,6 +211,12 @@ HoleCentreResult refineHoleCentre(const cv::Mat& grey, const Vec2& start, double
   out.status = HoleCentreStatus::NoFit;
   Fit fit = fitDisk(grey, ox, oy, h, p, o);
   if (!fit.ok) return out;
+  // A first fit twice the residual bound off is no disk (a corner, an edge): no second pass.
+  if (sigma_n > 0 && fit.rms > 2.0 * o.max_residual_sigma * sigma_n) {
+    out.status = HoleCentreStatus::Residual;
+    out.residual_sigma = fit.rms / sigma_n;
+    return out;
+  }
   // Second pass on a patch re-centred on the disk and sized by its fitted radius and blur.
   {
     const Vec2 c(ox + fit.p[0], oy + fit.p[1]);

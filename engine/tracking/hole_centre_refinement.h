@@ -20,16 +20,17 @@ struct HoleCentreOptions {
   // are unchanged (every door MF fails the test: tests/engine/tracking/test_hole_centre.cpp).
   bool enabled = true;
   // Radii of holes the model accepts. Lower bound: below 1 px radius a blurred disk (image blur
-  // ~0.7 px + pixel) is indistinguishable from a Gaussian spot of any radius. Upper bound: the fit
-  // patch (radius + blur margin) must stay inside the region the MF's 9x9 window can reach;
-  // 7 px = a 4.5 cm hole at 3.1 m, larger round features are not "holes" seen at one MF.
+  // ~0.7 px + pixel) is indistinguishable from a Gaussian spot of any radius. Upper bound: a hole
+  // as wide as the MF's 9x9 window (5 px = a 2.7 cm hole at 3.1 m); a larger round feature is not
+  // a point MF. It also bounds the cost (refineMfs runs at every re-initialization step: the
+  // LoG scales below cost ~0.1 ms per MF and view).
   double min_radius_px = 1.0;
-  double max_radius_px = 7.0;
+  double max_radius_px = 5.0;
   // Scale-normalized Laplacian-of-Gaussian scales that seed the fit (a disk of radius r peaks at
-  // sigma = r / sqrt(2)): 1.0 ... 5.0 px covers the radii above.
+  // sigma = r / sqrt(2)); the fit then takes the radius itself, so three scales suffice.
   double log_sigma_min_px = 0.8;
-  double log_sigma_max_px = 5.0;
-  int log_scales = 6;
+  double log_sigma_max_px = 3.5;
+  int log_scales = 3;
   // The disk's edge profile: a Gaussian-blurred step whose blur is fitted within these bounds
   // (simulator: optics 0.7 px plus the pixel's box ~0.3 px; a real lens: up to ~2 px).
   double min_blur_px = 0.3;
@@ -37,7 +38,7 @@ struct HoleCentreOptions {
   // Fit patch: the disk plus this many blur widths plus one pixel of background on every side
   // (the erfc edge is flat to 0.1% at 3 sigma).
   double margin_blur_widths = 3.0;
-  int max_iterations = 40;       // Levenberg-Marquardt iterations per fit
+  int max_iterations = 20;       // Levenberg-Marquardt iterations per fit (converges in ~5-10)
   // Acceptance test, all against the image noise sigma_n (estimated from the image: robust
   // Immerkaer 1996 estimate over the MF ROI, or noise_sigma_grey when > 0).
   double noise_sigma_grey = 0.0;

@@ -334,7 +334,16 @@ struct ReinitializationOptions {
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.
   LkOptions stereo_lk;
-  MfRefinementOptions refinement;    // Shi-Tomasi in the MFs' patches (4.2.2)
+  // Shi-Tomasi in the MFs' patches (4.2.2). The round-hole centre fit (hole_centre_refinement.h)
+  // is off here: refineMfs runs at every step of re-initialization, and the fit cost ~20 ms CPU per
+  // re-initialization (bench_setup BM_Reinitialization variant 6 vs 2: 39.6 vs 19.0 ms median;
+  // issue 5 budget 30 ms), while the registration from the set-up's hole-centred patches already
+  // lands on the centres (fender-people seeds 1/2 tracked: 2D max 2.98/4.68 px off, 3.15/4.82 on).
+  MfRefinementOptions refinement = [] {
+    MfRefinementOptions r;
+    r.hole_centre.enabled = false;
+    return r;
+  }();
   int sampson_iterations = 2;        // 5.4.3.2
 };
 

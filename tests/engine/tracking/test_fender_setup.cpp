@@ -148,7 +148,9 @@ TEST(FenderSetup, OptionsAreSetFromThePanelTypeJson) {
   EXPECT_DOUBLE_EQ(c->setup.silhouette.arm_px, 7.0);
   EXPECT_DOUBLE_EQ(c->setup.silhouette.min_contrast_sigma, 4.0);
   EXPECT_TRUE(c->setup.silhouette.enabled);
-  EXPECT_TRUE(c->reinitialization.refinement.hole_centre.enabled);
+  EXPECT_TRUE(c->setup.refinement.hole_centre.enabled == false && SetupOptions{}.refinement.hole_centre.enabled);
+  // Off at re-initialization by default (its cost; ReinitializationOptions::refinement).
+  EXPECT_FALSE(c->reinitialization.refinement.hole_centre.enabled);
 }
 
 Expected<SetupReport> setupOf(const Dataset& ds, const SetupOptions& o) {
