@@ -5,6 +5,9 @@ target_sources(pm_engine PRIVATE
   corner_edge_refinement.cpp
   stereo_corner_refinement.cpp
   corner_model_fit.cpp
+  hole_centre_refinement.cpp
+  noise_estimate.cpp
+  silhouette_corner_refinement.cpp
   topology_buffers.cpp
   lk_registration.cpp
   coarse_gate.cpp

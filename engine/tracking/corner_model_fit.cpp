@@ -302,26 +302,6 @@ double wedgeModelValue(const Vec2& x, const Vec2& corner, double a1, double a2, 
   return modelAt(p, x.x(), x.y(), nullptr);
 }
 
-double estimateNoiseSigma(const cv::Mat& g) {
-  if (g.type() != CV_8UC1 || g.rows < 3 || g.cols < 3) return 0.0;
-  std::vector<double> r;
-  r.reserve(static_cast<size_t>((g.rows - 2) * (g.cols - 2)));
-  for (int y = 1; y + 1 < g.rows; ++y) {
-    const uchar* a = g.ptr<uchar>(y - 1);
-    const uchar* b = g.ptr<uchar>(y);
-    const uchar* c = g.ptr<uchar>(y + 1);
-    for (int x = 1; x + 1 < g.cols; ++x) {
-      const int v = a[x - 1] - 2 * a[x] + a[x + 1] - 2 * b[x - 1] + 4 * b[x] - 2 * b[x + 1] + c[x - 1] -
-                    2 * c[x] + c[x + 1];
-      r.push_back(std::abs(v));
-    }
-  }
-  auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
-  std::nth_element(r.begin(), mid, r.end());
-  // |I * N| of white noise is normal with std. dev. 6 sigma (|N|^2 = 36); its median 0.6745 x that.
-  return *mid / (6.0 * 0.6745);
-}
-
 CornerModelFit fitCornerModel(const cv::Mat& g, const Vec2& start, const Vec2& window_center, double window_half,
                               double noise_sigma, const CornerModelOptions& o) {
   CornerModelFit out;

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "engine/geometry/types.h"
+#include "engine/tracking/noise_estimate.h"
 #include "engine/tracking/setup_options.h"
 
 namespace pm {
@@ -48,9 +49,6 @@ struct CornerModelFit {
 CornerModelFit fitCornerModel(const cv::Mat& grey, const Vec2& start, const Vec2& window_center,
                               double window_half, double noise_sigma, const CornerModelOptions& options);
 
-// Robust image noise estimate (Immerkaer 1996, "Fast noise variance estimation", with the median
-// of |I * N| instead of its mean so that edges do not inflate it), grey levels. `grey` CV_8UC1.
-double estimateNoiseSigma(const cv::Mat& grey);
 
 // P(X <= h, Y <= k) of a standard bivariate normal with correlation rho (Genz 2004, after
 // Drezner & Wesolowsky 1990; absolute error ~1e-15).

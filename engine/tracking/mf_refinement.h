@@ -8,6 +8,8 @@
 // With options.corner_model (our addition, on by default) the cornerSubPix corner is first
 // replaced by the corner of a blurred-wedge model fitted to its neighbourhood when the fit is
 // accepted (corner_model_fit.h): cornerSubPix moves into a blurred wedge.
+// Last, an MF whose window holds a round hole takes the hole's fitted centre (options.hole_centre,
+// our addition).
 
 #include <vector>
 
@@ -16,6 +18,7 @@
 #include "engine/geometry/types.h"
 #include "engine/tracking/corner_edge_refinement.h"
 #include "engine/tracking/corner_model_fit.h"
+#include "engine/tracking/hole_centre_refinement.h"
 #include "engine/tracking/setup_options.h"
 
 namespace pm {
@@ -34,6 +37,9 @@ struct RefinedMfs {
   // cornerSubPix (or unchanged) position before it.
   std::vector<CornerModelStatus> model_status;
   std::vector<Vec2> corner_points;
+  // Per MF: the round-hole test (hole_centre_refinement.h). When Refined, the disk centre is the
+  // MF's point (and its subpix point), whatever the corner detector found.
+  std::vector<HoleCentreResult> hole;
 };
 
 // `grey` is CV_8UC1. Positions outside the image stay unrefined.

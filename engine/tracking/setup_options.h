@@ -3,7 +3,9 @@
 // (4.2.4) and re-initialization (4.2.2, 5.4.3.2), as a named field with its thesis section.
 // A panel type's configuration (panel_type_config.h) can set any of them.
 
+#include "engine/tracking/hole_centre_refinement.h"
 #include "engine/tracking/initialization_data.h"
+#include "engine/tracking/silhouette_corner_refinement.h"
 
 namespace pm {
 
@@ -148,6 +150,9 @@ struct MfRefinementOptions {
   double subpix_epsilon = 0.01;  // px
   CornerModelOptions corner_model;      // after cornerSubPix; our addition (see above)
   CornerEdgeOptions edge_intersection;  // after cornerSubPix; our addition (see above)
+  // Round-hole MFs: a fitted disk centre replaces the corner when the patch is a disk (our
+  // addition; hole_centre_refinement.h).
+  HoleCentreOptions hole_centre;
 };
 
 // Stereo-consistent corner refinement (our addition beyond 4.2.1 / 5.4.3.1;
@@ -232,6 +237,9 @@ struct SetupOptions {
   // in its window but the MF's own LK match refines to one lying within this distance of the CamL
   // MF's epipolar line (F from the calibration, ideal pixels), the LK match is kept. 0 = off.
   double stereo_restore_epipolar_px = 1.0;
+  // Our addition: MFs on the panel's silhouette are refined against the background frame, in
+  // both views after the steps above (silhouette_corner_refinement.h).
+  SilhouetteCornerOptions silhouette;
 };
 
 // Detection's arrival rule: the closest-approach prediction (ArrivalTrajectory, our addition).
@@ -414,12 +422,17 @@ struct ReinitializationOptions {
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.
   LkOptions stereo_lk;
-  // Shi-Tomasi in the MFs' patches (4.2.2). The blur corner model is off here by default: it
-  // costs ~1 ms per MF view (re-init budget 30 ms, issue 5) and its stereo pairing rule is only
-  // applied at set-up; the set-up's MFs carry its correction into tracking.
+  // Shi-Tomasi in the MFs' patches (4.2.2). Two set-up refinements are off here by default, for
+  // the re-initialization budget of 30 ms (issue 5), and the set-up's MFs carry their correction
+  // into tracking: the blur corner model costs ~1 ms per MF view and its stereo pairing rule is
+  // only applied at set-up; the round-hole centre fit (hole_centre_refinement.h) cost ~20 ms CPU
+  // per re-initialization (bench_setup BM_Reinitialization variant 6 vs 2: 39.6 vs 19.0 ms median),
+  // while the registration from the set-up's hole-centred patches already lands on the centres
+  // (fender-people seeds 1/2 tracked: 2D max 2.98/4.68 px off, 3.15/4.82 on).
   MfRefinementOptions refinement = [] {
     MfRefinementOptions r;
     r.corner_model.enabled = false;
+    r.hole_centre.enabled = false;
     return r;
   }();
   int sampson_iterations = 2;        // 5.4.3.2

@@ -51,3 +51,9 @@ panelmark_test(test_arrival_trajectory
   SOURCES test_arrival_trajectory.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Set-up of round-hole and silhouette-corner MFs (the fender) against the truth; the door's set-up
+# unchanged. Renders one frame of each.
+panelmark_test(test_fender_setup
+  SOURCES test_fender_setup.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
