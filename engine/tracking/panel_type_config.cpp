@@ -56,7 +56,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
                                                 consensus_search_radius_px, consensus_search_rounds,
                                                 consensus_robust_px,
                                                 consensus_final_inlier_px,
-                                                refinement_max_shift_px,
+                                                refinement_max_shift_px, match_sigma_px,
+                                                max_stereo_pose_sigma_px, previous_frame_fallback,
                                                 stereo_lk, refinement, sampson_iterations, stereo_corner)
 
 namespace {

@@ -494,6 +494,17 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
           std::ostringstream s;
           s << "refined motion: largest matched-MF residual " << worst << " px; rotation "
             << rotationAngle(M.R) * 180.0 / 3.14159265358979 << " deg";
+          // The pose's determination by the MFs matched in both views (see the option).
+          StereoMfMatches both = fm;
+          int stereo = 0;
+          for (int i = 0; i < n; ++i) {
+            const bool b = fm.valid_left[i] && fm.valid_right[i];
+            both.valid_left[i] = both.valid_right[i] = b;
+            stereo += b;
+          }
+          if (stereo >= 3) res.stereo_pose_sigma_px = maxProjectionSigma(rig, init.mf_3d, both, M, o.match_sigma_px);
+          s << "; " << stereo << " MFs matched in both views fix every MF's projection to "
+            << res.stereo_pose_sigma_px << " px (1 sigma)";
           res.events.push_back({"rigid_motion", View::Left, -1, s.str()});
           break;
         }

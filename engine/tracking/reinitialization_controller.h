@@ -5,6 +5,7 @@
 // buffers, Shi-Tomasi refinement, CamR gated by CamL's re-initialization buffers, Sampson
 // correction (twice), triangulation, topology buffers re-populated.
 
+#include <limits>
 #include <vector>
 
 #include "engine/core/expected.h"
@@ -25,6 +26,11 @@ struct ReinitializationResult {
   std::vector<Vec2> registered_left, registered_right;
   // MFs no match was accepted for, placed by the rigid consensus's motion (hidden, e.g.).
   std::vector<bool> predicted_left, predicted_right;
+  // How well the MFs matched in both views determine the pose: the largest 1-sigma uncertainty
+  // (px) of any MF's projection (ReinitializationOptions::max_stereo_pose_sigma_px). Infinite
+  // when fewer than 3 MFs were matched in both views or no rigid motion was fitted (the per-view
+  // gate path).
+  double stereo_pose_sigma_px = std::numeric_limits<double>::infinity();
   std::vector<SupervisionEvent> events;
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -46,16 +47,21 @@ Score score(const StereoRig& rig, const Points3& X, const StereoMfMatches& m, co
   return s;
 }
 
-RigidTransform compose(const RigidTransform& M, const Eigen::Matrix<double, 6, 1>& d) {
+// The update d = (rotation vector, translation) applied about `centre` (the moved cloud's
+// centroid): rotating about the CamR origin, 3 m away, would couple every rotation with a
+// large translation and leave the normal equations badly conditioned.
+RigidTransform compose(const RigidTransform& M, const Eigen::Matrix<double, 6, 1>& d, const Vec3& centre) {
   const Vec3 w = d.head<3>();
   const double a = w.norm();
   const Mat3 dR = a > 0 ? Eigen::AngleAxisd(a, w / a).toRotationMatrix() : Mat3::Identity();
-  return {dR * M.R, dR * M.t + d.tail<3>()};
+  return {dR * M.R, dR * (M.t - centre) + centre + d.tail<3>()};
 }
 
-// Gauss-Newton on the reprojection error of the used matches (numeric Jacobian, 6 DoF); with
-// robust_px > 0 each (MF, view) residual is weighted by Cauchy's 1 / (1 + (e / robust_px)^2),
-// recomputed every step (iteratively re-weighted least squares).
+// Levenberg-Marquardt on the reprojection error of the used matches (numeric Jacobian, 6 DoF);
+// with robust_px > 0 each (MF, view) residual is weighted by Cauchy's 1 / (1 + (e / robust_px)^2),
+// recomputed every step (iteratively re-weighted least squares). The damping lets a start
+// several degrees off (a hypothesis from three clustered MFs) reach the minimum, where plain
+// Gauss-Newton's first step can overshoot and stop.
 RigidTransform refine(const StereoRig& rig, const Points3& X, const StereoMfMatches& m,
                       const std::vector<bool>& in_l, const std::vector<bool>& in_r, RigidTransform M,
                       int iterations, double robust_px = 0.0) {
@@ -76,21 +82,40 @@ RigidTransform refine(const StereoRig& rig, const Points3& X, const StereoMfMatc
     }
     return Eigen::Map<Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size())).eval();
   };
+  double lambda = 1e-3;
   for (int it = 0; it < iterations; ++it) {
     const Eigen::VectorXd r0 = residuals(M, true);
     if (r0.size() < 6 || !r0.allFinite()) break;
+    Vec3 centre = Vec3::Zero();
+    int used = 0;
+    for (int i = 0; i < n; ++i)
+      if (in_l[i] || in_r[i]) { centre += M.apply(X.col(i)); ++used; }
+    centre /= std::max(1, used);
     Eigen::MatrixXd J(r0.size(), 6);
     for (int k = 0; k < 6; ++k) {
       Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
       d(k) = 1e-6;  // rad or m: both far below the motion's scale
-      J.col(k) = (residuals(compose(M, d), false) - r0) / 1e-6;
+      J.col(k) = (residuals(compose(M, d, centre), false) - r0) / 1e-6;
     }
-    const Eigen::Matrix<double, 6, 1> step = (J.transpose() * J).ldlt().solve(-J.transpose() * r0);
-    if (!step.allFinite()) break;
-    const RigidTransform next = compose(M, step);
-    if (residuals(next, false).squaredNorm() > r0.squaredNorm()) break;
-    M = next;
-    if (step.norm() < 1e-9) break;
+    const Eigen::Matrix<double, 6, 6> H = J.transpose() * J;
+    const Eigen::Matrix<double, 6, 1> g = -J.transpose() * r0;
+    bool improved = false;
+    Eigen::Matrix<double, 6, 1> step = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int tries = 0; tries < 8 && !improved; ++tries) {
+      Eigen::Matrix<double, 6, 6> A = H;
+      A.diagonal() += lambda * H.diagonal();
+      step = A.ldlt().solve(g);
+      if (!step.allFinite()) break;
+      const RigidTransform next = compose(M, step, centre);
+      if (residuals(next, false).squaredNorm() <= r0.squaredNorm()) {
+        M = next;
+        improved = true;
+        lambda = std::max(1e-9, lambda * 0.1);
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved || step.norm() < 1e-9) break;
   }
   return M;
 }
@@ -205,6 +230,48 @@ RigidConsensus fitRigidConsensus(const StereoRig& rig, const Points3& X, const S
 RigidTransform refineRigidMotion(const StereoRig& rig, const Points3& X, const StereoMfMatches& m,
                                  const RigidTransform& motion, int iterations, double robust_px) {
   return refine(rig, X, m, m.valid_left, m.valid_right, motion, iterations, robust_px);
+}
+
+double maxProjectionSigma(const StereoRig& rig, const Points3& X, const StereoMfMatches& m,
+                          const RigidTransform& motion, double sigma_px) {
+  const int n = static_cast<int>(X.cols());
+  Vec3 centre = Vec3::Zero();
+  for (int i = 0; i < n; ++i) centre += motion.apply(X.col(i));
+  centre /= std::max(1, n);
+  const auto project = [&](const RigidTransform& T, int i, int v) {
+    const Vec3 x = T.apply(X.col(i));
+    return v == 0 ? projectLeft(rig, x) : rig.right.project(x);
+  };
+  // d projection(MF i, view v) / d (rotation about the centre, translation), numeric.
+  const auto jacobian = [&](int i, int v) {
+    Eigen::Matrix<double, 2, 6> J;
+    const Vec2 p0 = project(motion, i, v);
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      d(k) = 1e-6;
+      J.col(k) = (project(compose(motion, d, centre), i, v) - p0) / 1e-6;
+    }
+    return J;
+  };
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int i = 0; i < n; ++i)
+    for (int v = 0; v < 2; ++v)
+      if (v == 0 ? m.valid_left[i] : m.valid_right[i]) {
+        const Eigen::Matrix<double, 2, 6> J = jacobian(i, v);
+        H += J.transpose() * J;
+      }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(H);
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues()(0) > 1e-12 * std::max(1.0, eig.eigenvalues()(5))))
+    return std::numeric_limits<double>::infinity();
+  const Eigen::Matrix<double, 6, 6> C = sigma_px * sigma_px * H.inverse();
+  double worst = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int v = 0; v < 2; ++v) {
+      const Eigen::Matrix<double, 2, 6> J = jacobian(i, v);
+      const Eigen::Matrix2d P = J * C * J.transpose();
+      worst = std::max(worst, std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(P).eigenvalues()(1))));
+    }
+  return worst;
 }
 
 void projectMotion(const StereoRig& rig, const Points3& X, const RigidTransform& motion,

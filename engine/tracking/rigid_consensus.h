@@ -48,6 +48,16 @@ RigidTransform refineRigidMotion(const StereoRig& rig, const Points3& init_3d,
                                  const StereoMfMatches& matches, const RigidTransform& motion,
                                  int iterations, double robust_px);
 
+// How well the valid matches determine `motion`, as the largest 1-sigma image uncertainty (px)
+// of any MF's projection in either view (matched or not), to first order: pose covariance
+// sigma_px^2 (J^T J)^-1 from the reprojection Jacobian J of the valid matches, each match with
+// isotropic noise sigma_px, propagated through each projection's Jacobian. Infinite when the
+// matches do not fix the six degrees of freedom. Large values mean the matches fit a family of
+// poses (e.g. the bas-relief ambiguity of a few clustered MFs seen from 3 m) that moves the
+// unmatched MFs' predictions by that much.
+double maxProjectionSigma(const StereoRig& rig, const Points3& init_3d, const StereoMfMatches& matches,
+                          const RigidTransform& motion, double sigma_px);
+
 // The motion's image-pixel projection of every init MF in both views.
 void projectMotion(const StereoRig& rig, const Points3& init_3d, const RigidTransform& motion,
                    std::vector<Vec2>& left, std::vector<Vec2>& right);

@@ -323,6 +323,22 @@ struct ReinitializationOptions {
   // addition): the registration errs by <= ~2.5 px, and a corner farther away is a neighbouring
   // one (simulator theta_Y -30 deg: a recess-wall corner 6-7 px from the MF won the 9x9 window).
   double refinement_max_shift_px = 3.5;
+  // How well the re-initialized pose is determined (our addition, issue 5): the largest 1-sigma
+  // uncertainty of any MF's projection under the motion fitted to the MFs matched in BOTH views
+  // (ReinitializationResult::stereo_pose_sigma_px). Single-view matches are left out because
+  // nothing checks them: on door-all (seed 1, frame 9) an occluder hid 6 MFs in CamR, two wrong
+  // CamL matches (ZNCC 0.56 and 0.62, on the occluder's edge) agreed with an 11 deg pose where the
+  // truth is 4 deg, and the 4 MFs seen by both views, all in one column of the panel, could not
+  // tell the two apart (the bas-relief ambiguity of a narrow cluster at 3 m).
+  // Match noise: the refined re-init MFs' error on the arrival grid (<= 0.66 px RMS, issue 5).
+  double match_sigma_px = 0.6;
+  // A pose is poorly determined when some MF's prediction is uncertain by more than this: the
+  // tracker's coarse supervision corrects an MF only within +-2 px (5.4.1), i.e. 2 sigma.
+  double max_stereo_pose_sigma_px = 1.0;
+  // Then the pipeline also re-initializes on the previous frame (the panel arriving, seen by the
+  // detector) and, when that pose is better determined, tracks from it to the detection frame
+  // (track_pipeline.h).
+  bool previous_frame_fallback = true;
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.
   LkOptions stereo_lk;

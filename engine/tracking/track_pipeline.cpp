@@ -1,6 +1,7 @@
 #include "engine/tracking/track_pipeline.h"
 
 #include <optional>
+#include <sstream>
 
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/reinitialization_controller.h"
@@ -28,6 +29,11 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
   result.supervision = options.tracking.supervision;
   result.mf_count = init.mfCount();
   std::optional<TrackingController> controller;
+  struct HeldFrame {
+    int index;
+    cv::Mat left, right;
+  };
+  std::optional<HeldFrame> previous;  // the last frame the detector processed (see below)
 
   for (const FrameEntry& entry : ds.frames) {
     TrackFrameResult f;
@@ -41,7 +47,8 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
       f.note = !left ? left.message() : right.message();
       f.events.push_back({"frame_skipped", !left ? View::Left : View::Right, -1, f.note});
     } else if (!controller && options.start_frame && entry.index < *options.start_frame) {
-      // waiting for the forced start frame
+      // waiting for the forced start frame (which may look back to this one)
+      previous = HeldFrame{entry.index, *left, *right};
     } else if (!controller) {
       Expected<ArrivalDecision> det = ArrivalDecision{};
       if (options.start_frame) {
@@ -71,15 +78,58 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
                                               : "localized: ") +
                                   "confidence L " + std::to_string(det->signatures.left.confidence) +
                                   ", R " + std::to_string(det->signatures.right.confidence)});
-        auto re = reinitialize(init, ds.sspme, *left, *right, options.reinitialization);
-        if (!re) {
+        const ReinitializationOptions& ro = options.reinitialization;
+        auto re = reinitialize(init, ds.sspme, *left, *right, ro);
+        auto start = [&](const cv::Mat& l, const cv::Mat& r, const ReinitializationResult& x) {
+          TrackingStart s{l, r, x.mf_left, x.mf_right, init.init_left, init.init_right, init.mf_left,
+                          init.mf_right, init.mf_3d};
+          s.predicted_left = x.predicted_left;
+          s.predicted_right = x.predicted_right;
+          return TrackingController::create(ds.sspme, s, options.tracking);
+        };
+        // A pose the MFs seen by both views do not pin down (occluders, ReinitializationOptions::
+        // max_stereo_pose_sigma_px): re-initialize on the previous frame too, where the arriving
+        // panel was already in view, and when that pose is better determined track from it to
+        // this frame (the tracker's supervision then handles this frame's hidden MFs).
+        std::optional<TrackedFrame> via_previous;
+        if (re && ro.previous_frame_fallback && previous &&
+            !(re->stereo_pose_sigma_px <= ro.max_stereo_pose_sigma_px)) {
+          auto rp = reinitialize(init, ds.sspme, previous->left, previous->right, ro);
+          std::ostringstream why;
+          why << "frame " << entry.index << ": pose fixed to " << re->stereo_pose_sigma_px
+              << " px by the MFs seen in both views; frame " << previous->index << ": "
+              << (rp ? std::to_string(rp->stereo_pose_sigma_px) + " px" : rp.message());
+          if (rp && rp->stereo_pose_sigma_px < re->stereo_pose_sigma_px) {
+            auto c = start(previous->left, previous->right, *rp);
+            Expected<TrackedFrame> tr = c ? c->track(*left, *right) : Expected<TrackedFrame>(c.error());
+            if (tr) {
+              f.events.push_back({"reinit_previous_frame", View::Left, -1,
+                                  why.str() + ": re-initialized there and tracked to this frame"});
+              f.events.insert(f.events.end(), rp->events.begin(), rp->events.end());
+              controller.emplace(std::move(*c));
+              via_previous = std::move(*tr);
+            } else {
+              f.events.push_back({"reinit_previous_frame_failed", View::Left, -1, why.str() + ": " + tr.message()});
+            }
+          } else {
+            f.events.push_back({"reinit_previous_frame_rejected", View::Left, -1, why.str() + ": kept this frame"});
+          }
+        }
+        if (via_previous) {
+          result.detected_frame = entry.index;
+          f.state = kStateReinit;
+          f.mf_left = via_previous->mf_left;
+          f.mf_right = via_previous->mf_right;
+          f.mf_3d = via_previous->mf_3d;
+          f.motion = via_previous->motion;
+          f.motion_valid = via_previous->motion_valid;
+          f.pose = via_previous->pose;
+          f.events.insert(f.events.end(), via_previous->events.begin(), via_previous->events.end());
+        } else if (!re) {
           f.events.push_back({"reinit_failed", View::Left, -1, re.message()});
         } else {
           f.events.insert(f.events.end(), re->events.begin(), re->events.end());
-          auto c = TrackingController::create(ds.sspme,
-                                              {*left, *right, re->mf_left, re->mf_right, init.init_left,
-                                               init.init_right, init.mf_left, init.mf_right, init.mf_3d},
-                                              options.tracking);
+          auto c = start(*left, *right, *re);
           if (!c) {
             f.events.push_back({"reinit_failed", View::Left, -1, c.message()});
           } else {
@@ -93,6 +143,8 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
           }
         }
       }
+      // The frame the detector just saw without firing: the look-back frame of re-initialization.
+      if (!controller && det && !det->detected()) previous = HeldFrame{entry.index, *left, *right};
     } else {
       auto tr = controller->track(*left, *right);
       if (!tr) {

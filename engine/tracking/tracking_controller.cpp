@@ -104,6 +104,10 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
   if (setup_model) {
     // The re-initialized MFs are checked against the set-up's model like any tracked frame.
     set.measured.assign(n, true);
+    for (size_t i = 0; i < n; ++i)
+      if ((start.predicted_left.size() == n && start.predicted_left[i]) ||
+          (start.predicted_right.size() == n && start.predicted_right[i]))
+        set.measured[i] = false;
     const TopologyBuffers tl = buildTopologyBuffers(m.mf_left), tr = buildTopologyBuffers(m.mf_right);
     FineOutcome fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, c.last_.events);
     c.last_.fine_path = fine.path;

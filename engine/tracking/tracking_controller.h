@@ -29,6 +29,10 @@ struct TrackingStart {
   cv::Mat setup_left, setup_right;
   std::vector<Vec2> setup_mf_left, setup_mf_right;
   Points3 setup_cloud;
+  // Optional (empty = all measured): MFs the re-initialization did not see in that view but
+  // placed by its rigid motion (ReinitializationResult::predicted_left/right). They do not
+  // steer the start frame's fine-supervision fit; the model re-projects them instead.
+  std::vector<bool> predicted_left, predicted_right;
 };
 
 struct TrackedFrame {

@@ -41,3 +41,9 @@ panelmark_test(test_tracking_light_sim
   SOURCES test_tracking_light_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Re-initialization on a frame whose pose the MFs seen by both views do not pin down: the
+# pipeline's look-back to the previous frame (renders its own 11-frame door-clean and doctors it).
+panelmark_test(test_reinit_lookback
+  SOURCES test_reinit_lookback.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
