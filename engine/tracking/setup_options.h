@@ -339,6 +339,9 @@ struct ReinitializationOptions {
   // detector) and, when that pose is better determined, tracks from it to the detection frame
   // (track_pipeline.h).
   bool previous_frame_fallback = true;
+  // ... unless the MFs tracked from it miss this frame's own MFs matched in both views by more
+  // than this: the coarse supervision's agreement tolerance (+-2 px, 5.4.1).
+  double previous_frame_agreement_px = 2.0;
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.
   LkOptions stereo_lk;

@@ -1,5 +1,7 @@
 #include "engine/tracking/track_pipeline.h"
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <sstream>
 
@@ -102,7 +104,21 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
           if (rp && rp->stereo_pose_sigma_px < re->stereo_pose_sigma_px) {
             auto c = start(previous->left, previous->right, *rp);
             Expected<TrackedFrame> tr = c ? c->track(*left, *right) : Expected<TrackedFrame>(c.error());
-            if (tr) {
+            // The tracked MFs must agree with what this frame verified itself, its MFs matched in
+            // both views, within the coarse supervision's +-2 px (5.4.1): a first tracked frame
+            // has no previous motion to fall back on, and LK can lose the panel there. With fewer
+            // than 3 such MFs (an infinite sigma) this frame verified nothing to compare with.
+            double disagree = 0.0;
+            if (tr && std::isfinite(re->stereo_pose_sigma_px))
+              for (int i = 0; i < init.mfCount(); ++i)
+                if (!re->predicted_left[size_t(i)] && !re->predicted_right[size_t(i)])
+                  disagree = std::max({disagree, (tr->mf_left[size_t(i)] - re->mf_left[size_t(i)]).norm(),
+                                       (tr->mf_right[size_t(i)] - re->mf_right[size_t(i)]).norm()});
+            if (tr && disagree > ro.previous_frame_agreement_px) {
+              f.events.push_back({"reinit_previous_frame_rejected", View::Left, -1,
+                                  why.str() + ": tracked to this frame, it misses this frame's MFs seen in both "
+                                  "views by " + std::to_string(disagree) + " px: kept this frame"});
+            } else if (tr) {
               f.events.push_back({"reinit_previous_frame", View::Left, -1,
                                   why.str() + ": re-initialized there and tracked to this frame"});
               f.events.insert(f.events.end(), rp->events.begin(), rp->events.end());
