@@ -217,6 +217,15 @@ PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const 
   return out;
 }
 
+bool ArrivalDetector::movedAway(const PanelOffset& arrival_view) const {
+  // Seen in an earlier frame, and now the arrival camera's MFs (at least the 3 of a consensus)
+  // put it farther than the localization tolerance past its closest present offset, inside the
+  // window: an occluder hiding MFs does not move the median offset away, and a median at the
+  // window's edge is look-alike matches (2 Hz door-people: people in front of the panel).
+  if (!std::isfinite(closest_present_px_) || arrival_view.matched < 3 || !arrival_view.interior) return false;
+  return arrival_view.offset_px > closest_present_px_ + detector_.options().localization_tolerance_px;
+}
+
 Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv::Mat& right, double t) {
   ArrivalDecision d;
   auto sig = detector_.process(left, right);
@@ -248,10 +257,18 @@ Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv
   last_t_ = t;
   // Re-initialization registers the init frames from the MFs it sees: with more than half of them
   // hidden (door-all at its closest approach: 4 of 10 MFs visible in CamR) it misplaces the
-  // hidden ones by 10-18 px and tracking never recovers, so the arrival rule fires only in a frame
+  // hidden ones by 10-18 px and tracking never recovers, so the arrival rule waits for a frame
   // whose consensus holds at least arrival_min_matched_fraction of the MFs in both views.
   const double needed = o.arrival_min_matched_fraction * detector_.mfCount();
-  const bool usable = d.present && d.consensus.ok && d.consensus.inliers[0] >= needed && d.consensus.inliers[1] >= needed;
+  const bool well_seen = d.consensus.inliers[0] >= needed && d.consensus.inliers[1] >= needed;
+  // Waiting for a better-seen frame is worth it only while the panel stays within the
+  // localization tolerance of its predicted closest approach: at 0.5 Hz the next frame is ~11 px
+  // farther (door-robot: CamR's 4/4 consensus at the minimum), at 10 fps ~0.6 px.
+  auto can_wait = [&] {
+    return d.approach.valid && std::isfinite(period) &&
+           trajectory_.predict(t + period).now_px <= d.approach.worst_px + o.localization_tolerance_px;
+  };
+  const bool usable = d.present && d.consensus.ok && (well_seen || !can_wait());
   // Background subtraction cannot tell a lighting change from an arrival (door-light: the
   // signatures were all reached at frame 7, 33 px before the init pose), so a full signature
   // set counts only when this frame's MF consensus confirms it: every MF (hidden ones included,
@@ -264,7 +281,16 @@ Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv
     // predicted closest approach (the next frame would be farther), or the approach has passed
     // while occluders hid the MFs: the first frame since in which most MFs are seen again.
     d.reason = DetectionReason::Arrived;
+  } else if (!d.present && (!d.approach.valid || t > d.approach.t) && movedAway(d.offset[first])) {
+    // The panel was in the search window and is moving out of it, with no valid prediction or
+    // past the predicted minimum, and no frame was usable (door-all at 0.5 Hz: three present
+    // frames, CamR's consensus broken by the occluders; door-robot with a dropped frame: the
+    // frames either side of the minimum have 4 of 10 MFs in CamR's consensus).
+    // A missed panel is never marked, while re-initialization registers arrivals far larger than
+    // the window (+-30 deg, +-45 cm): fire now, a frame late, rather than not at all.
+    d.reason = DetectionReason::Arrived;
   }
+  if (d.present) closest_present_px_ = std::min(closest_present_px_, d.offset[first].offset_px);
   return d;
 }
 

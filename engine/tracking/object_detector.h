@@ -121,6 +121,9 @@ class ArrivalDetector {
   ObjectDetector detector_;
   ArrivalTrajectory trajectory_;
   double last_t_ = std::numeric_limits<double>::quiet_NaN();
+  // Smallest arrival-camera offset of the frames with the panel in the search window (px).
+  double closest_present_px_ = std::numeric_limits<double>::infinity();
+  bool movedAway(const PanelOffset& arrival_view) const;
 };
 
 // "offset L (dx, dy) sim s, R ...; best b", for the detection_check event.

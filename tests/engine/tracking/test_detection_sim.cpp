@@ -123,6 +123,29 @@ TEST_F(DetectionSim, DoorRotatedFiresWithinOneFrameOfItsClosestApproach) {
   EXPECT_EQ(r.reason, DetectionReason::Arrived);
 }
 
+// The robot hides most of CamR's MFs at the criterion frame (4 of 10 in CamR's consensus). The
+// next 0.5 Hz frame is ~11 px farther than the minimum, more than the localization tolerance, so
+// waiting for a better-seen frame is not worth it (it had fired 2 frames late, at 12).
+TEST_F(DetectionSim, DoorRobotFiresWithinOneFrameOfTheCriterionFrame) {
+  const DetectionRun r = detect("door-robot", "", 21, "door-robot-full");  // the whole travel
+  ASSERT_GE(r.criterion, 0);
+  ASSERT_GE(r.detected, 0);
+  EXPECT_LE(std::abs(r.detected - r.criterion), 1);
+}
+
+// door-all at 0.5 Hz: a few frames in the search window, CamR's consensus broken by the
+// occluders, so no closest approach may ever be predicted. The panel must not be missed: the
+// detector fires at the latest when CamL's MFs show it moving away, one 0.5 Hz frame (~11 px)
+// past the closest frame it saw (without that rule it never fired here).
+TEST_F(DetectionSim, DoorAllAtHalfHertzFiresRatherThanMissingThePanel) {
+  const DetectionRun r = detect("door-all", "", 21, "door-all-full");  // the whole travel
+  ASSERT_GE(r.closest, 0);
+  ASSERT_GE(r.detected, 0);
+  EXPECT_GE(r.detected, r.closest - 1);
+  EXPECT_LE(r.detected, r.closest + 2);
+  EXPECT_EQ(r.reason, DetectionReason::Arrived);
+}
+
 // Above 0.5 Hz the panel moves a fraction of a pixel to a few pixels per frame, and a rule that
 // waits for the offset to grow past a fixed hysteresis fired on a one-view median jump 7 frames
 // early here (frame 27 for a closest approach at 34). door-all: turned 12 deg, 15 cm closer, two
