@@ -10,6 +10,21 @@
 #include "engine/tracking/tracking_controller.h"
 
 namespace pm {
+namespace {
+
+// A tracked frame's MFs, motion and events into its frame result (events appended).
+void takeTracked(TrackFrameResult& f, const TrackedFrame& tr) {
+  f.mf_left = tr.mf_left;
+  f.mf_right = tr.mf_right;
+  f.mf_3d = tr.mf_3d;
+  f.motion = tr.motion;
+  f.motion_valid = tr.motion_valid;
+  f.pose = tr.pose;
+  f.events.insert(f.events.end(), tr.events.begin(), tr.events.end());
+}
+
+}  // namespace
+
 Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationData& init,
                                        const TrackPipelineOptions& options, const FrameSink& sink) {
   if (init.mfCount() < 3)
@@ -135,13 +150,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
         if (via_previous) {
           result.detected_frame = entry.index;
           f.state = kStateReinit;
-          f.mf_left = via_previous->mf_left;
-          f.mf_right = via_previous->mf_right;
-          f.mf_3d = via_previous->mf_3d;
-          f.motion = via_previous->motion;
-          f.motion_valid = via_previous->motion_valid;
-          f.pose = via_previous->pose;
-          f.events.insert(f.events.end(), via_previous->events.begin(), via_previous->events.end());
+          takeTracked(f, *via_previous);
         } else if (!re) {
           f.events.push_back({"reinit_failed", View::Left, -1, re.message()});
         } else {
@@ -169,13 +178,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
         f.note = tr.message();
         f.events.push_back({"frame_skipped", View::Left, -1, f.note});
       } else {
-        f.mf_left = tr->mf_left;
-        f.mf_right = tr->mf_right;
-        f.mf_3d = tr->mf_3d;
-        f.motion = tr->motion;
-        f.motion_valid = tr->motion_valid;
-        f.pose = tr->pose;
-        f.events = std::move(tr->events);
+        takeTracked(f, *tr);
         if (!tr->fine_path.empty()) f.note = "fine: " + tr->fine_path;
       }
     }

@@ -37,8 +37,8 @@ inline std::string renderSim(const std::string& tag, const std::string& label, c
   return dir.string();
 }
 
-// The panel-type set-up on a dataset's init frames and clicks.
-inline Expected<InitializationData> setupFromDataset(const Dataset& ds) {
+// The panel-type set-up on a dataset's init frames and clicks, with `options`.
+inline Expected<SetupReport> setupReportFromDataset(const Dataset& ds, const SetupOptions& options = {}) {
   SetupInput in;
   in.panel_type = ds.station.panel_type;
   in.clicks = ds.init_clicks.points;
@@ -49,7 +49,11 @@ inline Expected<InitializationData> setupFromDataset(const Dataset& ds) {
   in.init_right = *ir;
   in.background_left = *bl;
   in.background_right = *br;
-  auto r = runSetup(in, ds.sspme);
+  return runSetup(in, ds.sspme, options);
+}
+
+inline Expected<InitializationData> setupFromDataset(const Dataset& ds) {
+  auto r = setupReportFromDataset(ds);
   if (!r) return r.error();
   return r->data;
 }

@@ -153,19 +153,7 @@ TEST(FenderSetup, OptionsAreSetFromThePanelTypeJson) {
   EXPECT_FALSE(c->reinitialization.refinement.hole_centre.enabled);
 }
 
-Expected<SetupReport> setupOf(const Dataset& ds, const SetupOptions& o) {
-  SetupInput in;
-  in.panel_type = ds.station.panel_type;
-  in.clicks = ds.init_clicks.points;
-  auto il = ds.loadInitFrame(0, View::Left), ir = ds.loadInitFrame(0, View::Right);
-  auto bl = ds.loadBackground(0, View::Left), br = ds.loadBackground(0, View::Right);
-  if (!il || !ir || !bl || !br) return makeError("dataset frames missing");
-  in.init_left = *il;
-  in.init_right = *ir;
-  in.background_left = *bl;
-  in.background_right = *br;
-  return runSetup(in, ds.sspme, o);
-}
+Expected<SetupReport> setupOf(const Dataset& ds, const SetupOptions& o) { return test::setupReportFromDataset(ds, o); }
 
 SetupOptions withoutRefinements() {
   SetupOptions o;
