@@ -27,8 +27,9 @@ cv::Rect mfRoi(const std::vector<Vec2>& points, int reserve, cv::Size image) {
 
 namespace {
 
+// `noise`: the ROI's noise sigma (estimateNoiseSigma), used by the corner model's acceptance.
 RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
-                           const MfRefinementOptions& o) {
+                           const MfRefinementOptions& o, double noise) {
   RefinedMfs out{approx, std::vector<bool>(approx.size(), false),
                  std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled), approx,
                  std::vector<CornerModelStatus>(approx.size(), CornerModelStatus::Disabled), approx};
@@ -59,8 +60,6 @@ RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
                    cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                     o.subpix_max_iterations, o.subpix_epsilon));
-  // The image noise for the corner model's acceptance test, once per ROI (mostly smooth panel).
-  const double noise = o.corner_model.enabled ? estimateNoiseSigma(sub) : 0.0;
   for (size_t i = 0; i < approx.size(); ++i) {
     double best = std::numeric_limits<double>::max();
     for (const auto& c : corners) {
@@ -95,11 +94,14 @@ RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
 }  // namespace
 
 RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx, const MfRefinementOptions& o) {
-  RefinedMfs out = refineCornerMfs(grey, approx, o);
+  // The image noise for the corner model's and the hole fit's acceptance tests, once per ROI
+  // (mostly smooth panel).
+  const bool fits = o.corner_model.enabled || o.hole_centre.enabled;
+  const double noise =
+      fits && !approx.empty() ? estimateNoiseSigma(grey(mfRoi(approx, o.roi_reserve_px, grey.size()))) : 0.0;
+  RefinedMfs out = refineCornerMfs(grey, approx, o, noise);
   out.hole.assign(approx.size(), HoleCentreResult{});
   if (!o.hole_centre.enabled || approx.empty() || grey.type() != CV_8UC1) return out;
-  const cv::Rect roi = mfRoi(approx, o.roi_reserve_px, grey.size());
-  const double noise = estimateNoiseSigma(grey(roi));
   for (size_t i = 0; i < approx.size(); ++i) {
     out.hole[i] = refineHoleCentre(grey, approx[i], o.window_px / 2.0, noise, o.hole_centre);
     if (out.hole[i].status != HoleCentreStatus::Refined) continue;
