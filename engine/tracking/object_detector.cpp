@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "engine/tracking/noise_estimate.h"
 #include "engine/tracking/signature_patch.h"
 
 namespace pm {
@@ -63,6 +64,20 @@ Expected<ObjectDetector> ObjectDetector::create(const InitializationData& init,
         c.half_rects.push_back(rh);
         c.full_templates.emplace_back(c.init_frame(r));
         c.half_templates.emplace_back(rh.area() > 0 ? c.init_half(rh) : cv::Mat());
+      }
+    }
+    if (arrival_templates) {
+      // The arrival rule's per-MF ZNCC level at this sensor's noise (arrival_reference_noise_grey).
+      c.noise_sigma = estimateNoiseSigma(c.init_frame(c.mf_roi));
+      const double s2n = c.noise_sigma * c.noise_sigma, s2r = std::pow(options.arrival_reference_noise_grey, 2);
+      for (int i = 0; i < n; ++i) {
+        cv::Scalar mean, sd;
+        cv::meanStdDev(c.init_frame(c.patch_rects[i]), mean, sd);
+        const double signal = std::max(0.0, sd[0] * sd[0] - s2n);  // the template's noise removed
+        double scale = 1.0;
+        if (options.arrival_reference_noise_grey > 0 && signal > 0)
+          scale = std::min(1.0, (signal / (signal + s2n)) / (signal / (signal + s2r)));
+        c.arrival_min_zncc.push_back(options.arrival_min_zncc * scale);
       }
     }
     // Per-MF thresholds from the init frame's own mask displaced by the tolerance.
@@ -189,7 +204,7 @@ PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const 
                                                 r.width + 2 * F, r.height + 2 * F)),
                                 c.full_templates[i]);
     out.mf_offset.emplace_back(coarse.x + p.at.x - F, coarse.y + p.at.y - F);
-    out.mf_matched.push_back(p.score >= options_.arrival_min_zncc && std::abs(out.mf_offset.back().x()) < R &&
+    out.mf_matched.push_back(p.score >= c.arrival_min_zncc[i] && std::abs(out.mf_offset.back().x()) < R &&
                              std::abs(out.mf_offset.back().y()) < R);
     dx.push_back(coarse.x + p.at.x - F);
     dy.push_back(coarse.y + p.at.y - F);
@@ -199,7 +214,7 @@ PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const 
   // median of their displacements is robust to an MF matched to a look-alike corner.
   std::vector<double> mx, my, ms;
   for (size_t i = 0; i < score.size(); ++i)
-    if (score[i] >= options_.arrival_min_zncc) {
+    if (score[i] >= c.arrival_min_zncc[i]) {
       mx.push_back(dx[i]);
       my.push_back(dy[i]);
       ms.push_back(score[i]);

@@ -42,7 +42,7 @@ struct PanelOffset {
   double similarity = 0.0;     // their median ZNCC
   bool interior = false;       // the offset lies strictly inside the searched window
   std::vector<Vec2> mf_offset;   // per MF, its own best displacement (px)
-  std::vector<char> mf_matched;  // per MF: ZNCC >= arrival_min_zncc and strictly inside the window
+  std::vector<char> mf_matched;  // per MF: ZNCC >= its arrival level and strictly inside the window
 };
 
 // Why the part counted as detected this frame.
@@ -94,6 +94,8 @@ class ObjectDetector {
     cv::Mat init_frame, init_half;      // grey init frame and its pyrDown (arrival rule)
     std::vector<cv::Rect> half_rects;   // the patch rects at half resolution (arrival rule)
     std::vector<ZnccTemplate> full_templates, half_templates;  // init_frame / init_half there
+    std::vector<double> arrival_min_zncc;  // per MF, noise-scaled (arrival_reference_noise_grey)
+    double noise_sigma = 0.0;              // grey levels, estimated on the init frame's MF region
   };
   CameraModel cams_[2];
   std::vector<Vec2> init_mfs_[2];  // the MFs' init positions per view (arrival rule)

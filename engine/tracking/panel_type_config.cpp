@@ -53,6 +53,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similar
                                                 arrival_camera, required_mfs,
                                                 localization_tolerance_px, max_similarity_threshold,
                                                 arrival_rule, arrival_search_px, arrival_min_zncc,
+                                                arrival_reference_noise_grey,
                                                 arrival_min_matched_fraction, trajectory)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registration_lk,
                                                 coarse_alignment, alignment_inlier_px,

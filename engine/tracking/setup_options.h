@@ -310,6 +310,14 @@ struct DetectionOptions {
   // MF neighbourhood finds 0.5-0.7 somewhere on a textureless panel (or background) within the
   // window before the panel has arrived, and 0.84-0.97 at its true place, turned 15 deg or not.
   double arrival_min_zncc = 0.8;
+  // The 0.8 above was measured at the simulator's sensor noise, sigma = 2 grey levels. A true
+  // match's expected ZNCC falls with noise: for a template of signal variance s^2 and noise sigma
+  // in both frames it is s^2 / (s^2 + sigma^2). So each MF's acceptance level is arrival_min_zncc
+  // scaled by that attenuation at the init frame's estimated noise (noise_estimate.h) relative to
+  // the attenuation at this reference noise, never raised above arrival_min_zncc (look-alikes
+  // lose correlation by the same factor). door-clean at noise sigma 6: the true matches' median
+  // falls to 0.72-0.75 and the fixed 0.8 never fired. 0 = the fixed level.
+  double arrival_reference_noise_grey = 2.0;
   // A view counts as "present" when at least this fraction of its MFs is matched. Not the 3 MFs
   // a pose needs: a look-alike recess pattern matched 4 of the door's 10 MFs at one wrong offset
   // (door-clean frame 6, 44 px before the init pose); the true pose has the majority, and while

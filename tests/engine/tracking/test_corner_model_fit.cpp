@@ -208,6 +208,22 @@ TEST(CornerModelFit, EstimatesTheImageNoise) {
   EXPECT_LT(estimateNoiseSigma(clean), 0.5);
 }
 
+// The estimate resolves noise levels 0.2 grey apart (the arrival rule scales its ZNCC level with
+// it): pure rounded Gaussian noise on a flat 256x256 image, sigma 1.6..2.4, reads within 3 % of
+// sqrt(sigma^2 + 1/12) (the rounding's variance). The median's standard error over 64k values is
+// ~0.5 %; an integer median (steps of 0.25 grey) errs by up to 6 %.
+TEST(CornerModelFit, NoiseEstimateResolvesSmallDifferences) {
+  std::mt19937 rng(7);
+  for (double sigma : {1.6, 1.8, 2.0, 2.2, 2.4, 6.0}) {
+    std::normal_distribution<double> n(0.0, sigma);
+    cv::Mat g(256, 256, CV_8UC1);
+    for (int y = 0; y < g.rows; ++y)
+      for (int x = 0; x < g.cols; ++x) g.at<uchar>(y, x) = cv::saturate_cast<uchar>(std::lround(128.0 + n(rng)));
+    const double expected = std::sqrt(sigma * sigma + 1.0 / 12.0);
+    EXPECT_NEAR(estimateNoiseSigma(g), expected, 0.03 * expected) << "sigma " << sigma;
+  }
+}
+
 // Stereo: the model's corner is kept only where both views accepted it.
 TEST(CornerModelFit, StereoKeepsTheModelOnlyInBothViews) {
   RefinedMfs l, r;

@@ -52,7 +52,7 @@ struct DetectionRun {
 };
 
 DetectionRun detect(const std::string& scenario, const std::string& args = "", int frames = 12,
-                    const std::string& label = "") {
+                    const std::string& label = "", const DetectionOptions& options = {}) {
   DetectionRun run;
   const std::string dir = render(label.empty() ? scenario : label, scenario, args, frames);
   if (dir.empty()) return run;
@@ -63,7 +63,7 @@ DetectionRun detect(const std::string& scenario, const std::string& args = "", i
   auto init = setupFrom(*ds);
   EXPECT_TRUE(init.ok()) << init.message();
   if (!init) return run;
-  auto created = ObjectDetector::create(*init);
+  auto created = ObjectDetector::create(*init, options);
   EXPECT_TRUE(created.ok()) << created.message();
   if (!created) return run;
   const ObjectDetector signatures_only = *created;
@@ -121,6 +121,21 @@ TEST_F(DetectionSim, DoorRotatedFiresWithinOneFrameOfItsClosestApproach) {
   ASSERT_GE(r.detected, 0);
   EXPECT_LE(std::abs(r.detected - r.closest), 1);
   EXPECT_EQ(r.reason, DetectionReason::Arrived);
+}
+
+// Three times the sensor noise the arrival rule's ZNCC level was measured at (sigma 6 grey
+// levels): the true matches fall to ~0.6-0.75, below the fixed 0.8, so the panel was never
+// detected; the level scaled by the noise's expected attenuation of each MF's correlation fires
+// at the criterion frame. Same renders for both runs.
+TEST_F(DetectionSim, DoorCleanAtThreeTimesTheNoiseFiresWithinOneFrameOfTheCriterionFrame) {
+  const DetectionRun r = detect("door-clean", "--set noise.sigma=6", 12, "door-clean-noise6");
+  ASSERT_GE(r.criterion, 0);
+  ASSERT_GE(r.detected, 0);
+  EXPECT_LE(std::abs(r.detected - r.criterion), 1);
+  DetectionOptions fixed;
+  fixed.arrival_reference_noise_grey = 0.0;  // the fixed 0.8
+  const DetectionRun f = detect("door-clean", "--set noise.sigma=6", 12, "door-clean-noise6", fixed);
+  EXPECT_LT(f.detected, 0) << "the fixed ZNCC level detects at this noise: the test no longer shows the scaling";
 }
 
 // The robot hides most of CamR's MFs at the criterion frame (4 of 10 in CamR's consensus). The
