@@ -9,6 +9,7 @@ target_sources(pm_engine PRIVATE
   robot_poses.cpp
   sample_epipolar_error.cpp
   sls_link.cpp
+  sls_link_accuracy.cpp
   sls_mf_matching.cpp
   sls_link_session.cpp
   stereo_calibration.cpp

@@ -6,11 +6,14 @@
 
 #include <glob.h>
 
+#include <array>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
+#include <utility>
 
 #include "apps/panelmark/commands/commands.h"
 #include "apps/panelmark/json_output.h"
@@ -19,10 +22,12 @@
 #include "engine/calib/intrinsics_file.h"
 #include "engine/calib/robot_calibration.h"
 #include "engine/calib/sls_link.h"
+#include "engine/calib/sls_link_accuracy.h"
 #include "engine/calib/sls_link_session.h"
 #include "engine/calib/stereo_calibration.h"
 #include "engine/calib/wand_calibration.h"
 #include "engine/dataset/dataset.h"
+#include "engine/dataset/truth.h"
 #include "engine/geometry/rig_file.h"
 #include "engine/tracking/setup_controller.h"
 
@@ -494,6 +499,39 @@ Expected<SlsInputs> slsInputsFrom(const Args& a) {
   return in;
 }
 
+// The link's results against the simulator's truth of `dataset` (MF indices in.mfs). Returns the
+// report block and the `transferred` measure of Arun and of the three-point variant.
+Expected<std::pair<json, std::array<AxisErrors<3>, 2>>> slsAccuracyFrom(const std::string& dataset,
+                                                                          const SlsInputs& in,
+                                                                          const SlsLinkResult& arun,
+                                                                          const SlsLinkResult& three) {
+  auto t = openTruth(dataset);
+  if (!t) return t.error();
+  const long n = long(in.mfs.size());
+  SlsLinkTruth truth{t->sls_left_to_camR, Points3(3, n), Points3(3, n)};
+  for (long k = 0; k < n; ++k) {
+    const int i = in.mfs[size_t(k)];
+    if (i >= t->sls.mf_3d.cols() || i >= t->init.mf_3d.cols())
+      return makeError(dataset + "/truth: MF " + std::to_string(i) + " is not in truth/sls.json and truth/init.json");
+    truth.mf_sls_left.col(k) = t->sls.mf_3d.col(i);
+    truth.mf_camR.col(k) = t->init.mf_3d.col(i);
+  }
+  json out = {{"measure", "transferred: Q * (SLS MFs as measured) vs the true CamR MFs at the init pose (issue 6); "
+                          "link_at_mfs: Q * (true SLS MFs) vs the true CamR MFs; sls_mfs (CamR axes), sspme_mfs: "
+                          "the inputs vs truth; fit_residual: Table 6.1 (vs the SSPME MFs)"}};
+  std::array<AxisErrors<3>, 2> transferred;
+  int k = 0;
+  for (const auto& [name, r] : {std::pair<const char*, const SlsLinkResult*>{"arun", &arun}, {"three_point", &three}}) {
+    auto acc = slsLinkAccuracy(r->sls_left_to_camR, in.sls_cloud, in.camR, truth);
+    if (!acc) return acc.error();
+    out[name] = {{"transferred", axisJson(acc->transferred)}, {"link_at_mfs", axisJson(acc->link_at_mfs)},
+                 {"sls_mfs", axisJson(acc->sls_mfs)}, {"sspme_mfs", axisJson(acc->sspme_mfs)},
+                 {"fit_residual", axisJson(acc->fit_residual)}};
+    transferred[size_t(k++)] = acc->transferred;
+  }
+  return std::make_pair(out, transferred);
+}
+
 int runSls(const Args& a) {
   const std::string path = kPath + " sls";
   const std::string method = a.get("method");
@@ -513,10 +551,27 @@ int runSls(const Args& a) {
   json out = {{"format", "panelmark-sls-link"}, {"format_version", 1}, {"method", method},
               {"sls_left_to_camR", transformJson(chosen.sls_left_to_camR)}};
   if (auto s = writeJsonFile(out, a.get("out")); !s) return fail(s.message());
-  std::cout << "SLS link (" << method << ") from " << in->mfs.size() << " MFs: transferred rmse "
-            << 1e3 * chosen.transfer_errors.rmse.x() << " / " << 1e3 * chosen.transfer_errors.rmse.y()
-            << " / " << 1e3 * chosen.transfer_errors.rmse.z() << " mm (x/y/z) in " << chosen.elapsed_ms
-            << " ms; wrote " << a.get("out") << "\n";
+  auto mm = [](const AxisErrors<3>& e) {
+    std::ostringstream o;
+    o.precision(3);
+    o << 1e3 * e.rmse.x() << " / " << 1e3 * e.rmse.y() << " / " << 1e3 * e.rmse.z() << " mm";
+    return o.str();
+  };
+  std::cout << "SLS link (" << method << ") from " << in->mfs.size() << " MFs in " << chosen.elapsed_ms
+            << " ms: fit residual (Table 6.1, transferred vs the SSPME MFs) rmse x/y/z " << mm(chosen.transfer_errors);
+  // A simulator dataset carries the answer: issue 6's measure (the transferred MFs vs the true
+  // CamR MFs) and its breakdown (sls_link_accuracy.h). A dataset without truth/ is a real one.
+  json truth_rep;
+  if (a.has("dataset") && fs::exists(fs::path(a.get("dataset")) / "truth")) {
+    auto acc = slsAccuracyFrom(a.get("dataset"), *in, *arun, *three);
+    if (!acc) {
+      truth_rep = {{"error", acc.message()}};
+    } else {
+      truth_rep = acc->first;
+      std::cout << "; vs truth: transferred MFs rmse x/y/z " << mm(method == "arun" ? acc->second[0] : acc->second[1]);
+    }
+  }
+  std::cout << "; wrote " << a.get("out") << "\n";
   auto res = [](const SlsLinkResult& r) {
     return json{{"sls_left_to_camR", transformJson(r.sls_left_to_camR)}, {"transfer_errors", axisJson(r.transfer_errors)},
                 {"points_used", r.points_used}, {"elapsed_ms", r.elapsed_ms}};
@@ -524,6 +579,7 @@ int runSls(const Args& a) {
   json rep = {{"mfs", in->mfs.size()}, {"mfs_used", in->mfs}, {"method", method}, {"arun", res(*arun)},
               {"three_point", res(*three)}};
   if (!in->sls_pair.is_null()) rep["sls_pair"] = in->sls_pair;
+  if (!truth_rep.is_null()) rep["truth"] = truth_rep;
   rep["metrics"] = {{"rmse_m", toJson(Vec3(chosen.transfer_errors.rmse))}, {"mfs", in->mfs.size()}};
   return finish(a, db::kCalibSls, a.get("out"), rep);
 }

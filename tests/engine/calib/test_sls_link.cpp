@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/calib/sls_link.h"
+#include "engine/calib/sls_link_accuracy.h"
 #include "engine/calib/sls_link_session.h"
 #include "engine/dataset/dataset.h"
 #include "engine/dataset/truth.h"
@@ -77,6 +78,49 @@ TEST(SlsLink, BadInputIsAnErrorNotACrash) {
   EXPECT_FALSE(estimateSlsLinkThreePoint(line, line).ok());
   b(0, 3) = std::nan("");
   EXPECT_FALSE(estimateSlsLink(a, b).ok());
+}
+
+// The accuracy measures against known answers: a rigid error of the SSPME MFs passes into the
+// link whole and leaves no Table 6.1 residual; an SLS error that the fit absorbs leaves the
+// transferred MFs exact but the transform off by it at the MFs.
+TEST(SlsLinkAccuracy, SeparatesTheLinkErrorFromItsInputs) {
+  const RigidTransform Q{Eigen::AngleAxisd(0.09, Vec3::UnitY()).toRotationMatrix(), Vec3(-0.09, 0.0, 1.63)};
+  const Points3 sls = doorMfs().colwise() + Vec3(0, 0, 1.4);
+  const SlsLinkTruth truth{Q, sls, Q.applyAll(sls)};
+  const Vec3 dz(0, 0, 0.002);
+  // SSPME MFs all 2 mm too deep (a rigid error), SLS MFs exact.
+  auto link = estimateSlsLink(sls, truth.mf_camR.colwise() + dz);
+  ASSERT_TRUE(link.ok()) << link.message();
+  auto a = slsLinkAccuracy(link->sls_left_to_camR, sls, truth.mf_camR.colwise() + dz, truth);
+  ASSERT_TRUE(a.ok()) << a.message();
+  EXPECT_NEAR(a->transferred.rmse.z(), 0.002, 1e-9);
+  EXPECT_NEAR(a->link_at_mfs.rmse.z(), 0.002, 1e-9);
+  EXPECT_NEAR(a->sspme_mfs.rmse.z(), 0.002, 1e-9);
+  EXPECT_LT(a->sls_mfs.rmse_norm, 1e-12);
+  EXPECT_LT(a->fit_residual.rmse_norm, 1e-9);  // Table 6.1's measure does not see it
+  EXPECT_NEAR(a->fit_residual.rmse_norm, link->transfer_errors.rmse_norm, 1e-12);
+  // SLS MFs all 1 mm off along the SLS optical axis, SSPME exact: the fit moves the transform by
+  // it, so the transferred (measured) MFs land on the truth while the true MFs do not.
+  const Vec3 ds(0, 0, 0.001);
+  auto link2 = estimateSlsLink(sls.colwise() + ds, truth.mf_camR);
+  ASSERT_TRUE(link2.ok());
+  auto b = slsLinkAccuracy(link2->sls_left_to_camR, sls.colwise() + ds, truth.mf_camR, truth);
+  ASSERT_TRUE(b.ok());
+  EXPECT_LT(b->transferred.rmse_norm, 1e-9);
+  EXPECT_NEAR(b->link_at_mfs.rmse_norm, 0.001, 1e-9);
+  EXPECT_NEAR(b->sls_mfs.rmse_norm, 0.001, 1e-9);
+  EXPECT_NEAR(b->sls_mfs.rmse.z(), 0.001 * Q.R(2, 2), 1e-9);  // CamR axes: rotated by the true link
+  // An MF left out (NaN) is skipped by every measure; mismatched counts are an error.
+  Points3 gap = sls;
+  gap.col(4).setConstant(std::nan(""));
+  auto c = slsLinkAccuracy(Q, gap, truth.mf_camR, truth);
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->transferred.count, 9);
+  EXPECT_EQ(c->sspme_mfs.count, 9);
+  EXPECT_EQ(c->link_at_mfs.count, 9);
+  auto bad = slsLinkAccuracy(Q, sls.leftCols(9), truth.mf_camR, truth);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("9 measured SLS MFs"), std::string::npos) << bad.message();
 }
 
 TEST(SlsLink, SlsPairBadInputIsAnErrorNamingIt) {
@@ -195,38 +239,53 @@ TEST(SlsLink, DoorAllTruthMfsWithPixelNoise) {
   ASSERT_TRUE(cam_setup.ok()) << cam_setup.message();
   auto link = runSlsLink(*sl, *sr, ds->sls_clicks.points, ds->sls, cam_setup->data.mf_3d);
   ASSERT_TRUE(link.ok()) << link.message();
-  const Points3& sls_left = link->mf_sls_left;  // NaN columns (unmatched MFs) are skipped below
-  const auto e = axisErrors<3>(link->arun.sls_left_to_camR.applyAll(sls_left), truth->init.mf_3d);
-  const auto e3 = axisErrors<3>(link->three_point.sls_left_to_camR.applyAll(sls_left), truth->init.mf_3d);
-  const auto e_sls = axisErrors<3>(sls_left, truth->sls.mf_3d);
-  const auto e_cam = axisErrors<3>(cam_setup->data.mf_3d, truth->init.mf_3d);
-  std::printf("door-all SLS link from the images, %zu of %zu MFs matched in the SLS pair: transferred MFs vs truth "
-              "x/y/z %.2f %.2f %.2f mm (three-point %.2f %.2f %.2f; Table 6.1 measure vs the SSPME MFs %.2f %.2f %.2f)\n"
-              "  inputs vs truth: SLS MFs %.2f %.2f %.2f mm, SSPME MFs %.2f %.2f %.2f mm\n",
-              link->mfs.size(), ds->sls_clicks.points.size(), 1e3 * e.rmse.x(), 1e3 * e.rmse.y(), 1e3 * e.rmse.z(),
-              1e3 * e3.rmse.x(), 1e3 * e3.rmse.y(), 1e3 * e3.rmse.z(), 1e3 * link->arun.transfer_errors.rmse.x(),
-              1e3 * link->arun.transfer_errors.rmse.y(), 1e3 * link->arun.transfer_errors.rmse.z(),
-              1e3 * e_sls.rmse.x(), 1e3 * e_sls.rmse.y(), 1e3 * e_sls.rmse.z(), 1e3 * e_cam.rmse.x(),
-              1e3 * e_cam.rmse.y(), 1e3 * e_cam.rmse.z());
+  const SlsLinkTruth answer{truth->sls_left_to_camR, truth->sls.mf_3d, truth->init.mf_3d};
+  // NaN columns of mf_sls_left (MFs the SLS pair did not match) are skipped by every measure.
+  auto acc = slsLinkAccuracy(link->arun.sls_left_to_camR, link->mf_sls_left, cam_setup->data.mf_3d, answer);
+  auto acc3 = slsLinkAccuracy(link->three_point.sls_left_to_camR, link->mf_sls_left, cam_setup->data.mf_3d, answer);
+  ASSERT_TRUE(acc.ok() && acc3.ok()) << acc.message();
+  // The SLS side alone: the same SLS MFs linked to the TRUE SSPME MFs.
+  Points3 sls_used(3, long(link->mfs.size())), cam_true(3, long(link->mfs.size()));
+  for (size_t k = 0; k < link->mfs.size(); ++k) {
+    sls_used.col(long(k)) = link->mf_sls_left.col(link->mfs[k]);
+    cam_true.col(long(k)) = truth->init.mf_3d.col(link->mfs[k]);
+  }
+  auto to_true = estimateSlsLink(sls_used, cam_true);
+  ASSERT_TRUE(to_true.ok()) << to_true.message();
+  auto acc_sls = slsLinkAccuracy(to_true->sls_left_to_camR, link->mf_sls_left, truth->init.mf_3d, answer);
+  ASSERT_TRUE(acc_sls.ok()) << acc_sls.message();
+  auto mm = [](const AxisErrors<3>& e) { return Vec3(1e3 * e.rmse); };
+  const Vec3 t = mm(acc->transferred), l = mm(acc->link_at_mfs), ss = mm(acc->sls_mfs), sp = mm(acc->sspme_mfs),
+             fr = mm(acc->fit_residual), t3 = mm(acc3->transferred), ts = mm(acc_sls->transferred);
+  std::printf("door-all SLS link from the images, %zu of %zu MFs matched in the SLS pair, RMSE x/y/z mm:\n"
+              "  transferred MFs vs truth %.2f %.2f %.2f (three-point %.2f %.2f %.2f); link at the MFs %.2f %.2f %.2f;\n"
+              "  inputs vs truth: SLS MFs %.2f %.2f %.2f, SSPME MFs %.2f %.2f %.2f; Table 6.1 residual %.2f %.2f %.2f;\n"
+              "  with the true SSPME MFs (SLS side alone): transferred %.2f %.2f %.2f\n",
+              link->mfs.size(), ds->sls_clicks.points.size(), t.x(), t.y(), t.z(), t3.x(), t3.y(), t3.z(), l.x(), l.y(),
+              l.z(), ss.x(), ss.y(), ss.z(), sp.x(), sp.y(), sp.z(), fr.x(), fr.y(), fr.z(), ts.x(), ts.y(), ts.z());
   for (size_t i = 0; i < link->matches.why_not.size(); ++i)
     if (!link->matches.matched[i]) std::printf("  SLS MF %zu not used: %s\n", i, link->matches.why_not[i].c_str());
-  // The SLS pair's matches: a rejected MF is rare (door-all seeds 1-5: one in 50), and at least
+  // The SLS pair's matches: a rejected MF is rare (door-all seeds 1-7: 2 in 70), and at least
   // 8 of 10 keep the fit over-determined enough to average the SSPME's errors.
   EXPECT_GE(link->mfs.size(), 8u);
+  // The report's residual is Table 6.1's measure of the fit.
+  EXPECT_NEAR(acc->fit_residual.rmse_norm, link->arun.transfer_errors.rmse_norm, 1e-12);
   // The SLS side (our part): every axis of its 3D MFs within the 3 mm of the acceptance
-  // (door-all seeds 1-5: x <= 0.52, y <= 0.26, z <= 1.69 mm; with the set-up's coarse gate on
-  // the SLS pair it was 25-28 mm in Z on seeds 1 and 3).
-  EXPECT_LT(e_sls.rmse.maxCoeff(), 0.003);
+  // (door-all seeds 1-7: x <= 0.49, y <= 0.26, z <= 1.69 mm in CamR axes; with the set-up's
+  // coarse gate on the SLS pair it was 25-28 mm in Z on seeds 1 and 3), and linked to exact SSPME
+  // MFs the transferred MFs meet the acceptance (seeds 1-3: z 1.67 / 1.15 / 0.76 mm).
+  EXPECT_LT(acc->sls_mfs.rmse.maxCoeff(), 0.003);
+  EXPECT_LT(acc_sls->transferred.rmse.maxCoeff(), 0.003);
   // Issue 6's acceptance: transferred MFs within 3 mm RMSE per axis of the truth. Met in X and
-  // Y (seeds 1-5: x <= 0.56, y <= 0.42 mm). NOT met in Z on every seed (seeds 1-5: 2.26, 2.69,
-  // 3.45, 4.02, 2.21 mm): the SSPME's own triangulated MFs are 3.3-5.6 mm RMSE in Z (0.5 px MFs
-  // at 3.1 m), and Arun can only average that over the MFs; with the true SSPME MFs the link
-  // reaches 1.2-1.7 mm. So Z is checked at the measured level (worst seed + 25 %), and the link
-  // must not be worse in Z than the SSPME MFs it is fed.
-  EXPECT_LT(e.rmse.x(), 0.003);
-  EXPECT_LT(e.rmse.y(), 0.003);
-  EXPECT_LT(e.rmse.z(), 0.005);
-  EXPECT_LT(e.rmse.z(), e_cam.rmse.z());
+  // Y (seeds 1-7: x <= 0.57, y <= 0.42 mm). NOT met in Z on every seed (seeds 1-7: 2.26, 2.69,
+  // 3.45, 4.02, 2.21, 3.34, 1.63 mm): the link inherits the rigid part of the SSPME MFs' error
+  // (3.3-5.6 mm RMSE in Z: 0.17-0.28 px of disparity error at 3.1 m, 0.14 px of it a bias present
+  // without image noise; docs/calibration.md). So Z is checked at the measured level (worst
+  // seed + 25 %), and the link must not be worse in Z than the SSPME MFs it is fed.
+  EXPECT_LT(acc->transferred.rmse.x(), 0.003);
+  EXPECT_LT(acc->transferred.rmse.y(), 0.003);
+  EXPECT_LT(acc->transferred.rmse.z(), 0.005);
+  EXPECT_LT(acc->transferred.rmse.z(), acc->sspme_mfs.rmse.z());
   fs::remove_all(dir);
 }
 
