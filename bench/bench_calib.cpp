@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/calib/sls_link.h"
+#include "engine/calib/sls_link_session.h"
 #include "engine/calib/sls_mf_matching.h"
 #include "engine/calib/view_rejection.h"
 #include "engine/geometry/rigid_motion.h"
@@ -61,32 +62,59 @@ void BM_SlsTriangulate10(benchmark::State& st) {
 }
 BENCHMARK(BM_SlsTriangulate10);
 
-// The SLS pair's MF matching (refinement, LK both ways, refinement, checks) for 10 MFs on a
-// synthetic 1392x1040 pair: dark squares on grey whose top-left corners are points 1.4 m in
-// front of the SLS left camera, drawn at their projections in each view, blurred.
-void BM_SlsMatch10(benchmark::State& st) {
-  const auto rig = pm::defaultSlsRig();
-  const auto to_rig = rig.right_to_left.inverse();
-  cv::Mat left(rig.left.height, rig.left.width, CV_8U, cv::Scalar(150)), right = left.clone();
+// A synthetic 1392x1040 SLS pair: dark squares on grey whose top-left corners are 10 points
+// 1.4 m in front of the SLS left camera, drawn at their projections in each view, blurred.
+struct SlsPair {
+  pm::StereoRig rig = pm::defaultSlsRig();
+  cv::Mat left, right;
   std::vector<pm::Vec2> clicks;
+  pm::Points3 mf_sls_left{3, 10};
+};
+SlsPair slsPair() {
+  SlsPair p;
+  const auto to_rig = p.rig.right_to_left.inverse();
+  p.left = cv::Mat(p.rig.left.height, p.rig.left.width, CV_8U, cv::Scalar(150));
+  p.right = p.left.clone();
   for (int i = 0; i < 10; ++i) {
     const pm::Vec3 X(-0.35 + 0.075 * i, -0.1 + 0.03 * (i % 3), 1.4);
-    const pm::Vec2 l = rig.left.project(X), r = rig.right.project(to_rig.apply(X));
-    cv::rectangle(left, cv::Rect(int(l.x()), int(l.y()), 40, 40), cv::Scalar(60), cv::FILLED);
-    cv::rectangle(right, cv::Rect(int(r.x()), int(r.y()), 40, 40), cv::Scalar(60), cv::FILLED);
-    clicks.emplace_back(int(l.x()) + 1.5, int(l.y()) - 1.0);  // near the square's top-left corner
+    p.mf_sls_left.col(i) = X;
+    const pm::Vec2 l = p.rig.left.project(X), r = p.rig.right.project(to_rig.apply(X));
+    cv::rectangle(p.left, cv::Rect(int(l.x()), int(l.y()), 40, 40), cv::Scalar(60), cv::FILLED);
+    cv::rectangle(p.right, cv::Rect(int(r.x()), int(r.y()), 40, 40), cv::Scalar(60), cv::FILLED);
+    p.clicks.emplace_back(int(l.x()) + 1.5, int(l.y()) - 1.0);  // near the square's top-left corner
   }
-  cv::GaussianBlur(left, left, cv::Size(5, 5), 0.8);
-  cv::GaussianBlur(right, right, cv::Size(5, 5), 0.8);
+  cv::GaussianBlur(p.left, p.left, cv::Size(5, 5), 0.8);
+  cv::GaussianBlur(p.right, p.right, cv::Size(5, 5), 0.8);
+  return p;
+}
+
+// The SLS pair's MF matching (refinement, LK both ways, refinement, checks) for 10 MFs.
+void BM_SlsMatch10(benchmark::State& st) {
+  const SlsPair p = slsPair();
   int matched = 0;
   for (auto _ : st) {
-    auto m = pm::calib::matchSlsMfs(left, right, clicks, rig);
+    auto m = pm::calib::matchSlsMfs(p.left, p.right, p.clicks, p.rig);
     matched = m.ok() ? m->matchedCount() : -1;
     benchmark::DoNotOptimize(matched);
   }
   st.counters["matched"] = matched;  // 10 when the synthetic pair is matched as intended
 }
 BENCHMARK(BM_SlsMatch10)->Unit(benchmark::kMillisecond);
+
+// The whole per-panel link from the SLS images (runSlsLink): matching, SLS triangulation, Arun
+// and the three-point variant, with the SSPME MFs given (the re-initialized ones).
+void BM_SlsLinkSession10(benchmark::State& st) {
+  const SlsPair p = slsPair();
+  const pm::Points3 camR = kQ.applyAll(p.mf_sls_left);
+  int used = 0;
+  for (auto _ : st) {
+    auto r = pm::calib::runSlsLink(p.left, p.right, p.clicks, p.rig, camR);
+    used = r.ok() ? int(r->mfs.size()) : -1;
+    benchmark::DoNotOptimize(used);
+  }
+  st.counters["mfs"] = used;
+}
+BENCHMARK(BM_SlsLinkSession10)->Unit(benchmark::kMillisecond);
 
 // The robot calibration's amalgamated fit: 15 poses x 54 corners.
 void BM_RobotArun810(benchmark::State& st) {
