@@ -18,7 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct CliRun { int code; std::string err; };
+struct CliRun { int code; std::string err, out; };
 
 // The panelmark binary next to this test (both in the build's bin/); PANELMARK_BIN overrides.
 std::string binDir() {
@@ -28,12 +28,17 @@ std::string binDir() {
 
 CliRun panelmark(const std::string& args) {
   const fs::path errf = fs::temp_directory_path() / ("pm_calib_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = binDir() + "/panelmark " + args + " > /dev/null 2> " + errf.string();
+  const fs::path outf = fs::temp_directory_path() / ("pm_calib_cli_out_" + std::to_string(::getpid()));
+  const std::string cmd = binDir() + "/panelmark " + args + " > " + outf.string() + " 2> " + errf.string();
   const int rc = std::system(cmd.c_str());
-  std::ifstream in(errf);
-  std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto slurp = [](const fs::path& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string err = slurp(errf), out = slurp(outf);
   fs::remove(errf);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, err};
+  fs::remove(outf);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, err, out};
 }
 
 json readJson(const fs::path& p) {
@@ -215,6 +220,19 @@ TEST(CalibrateCli, SlsLinkFromADatasetAndAMissingSlsImage) {
   EXPECT_LT(rmse.x(), 0.003);
   EXPECT_LT(rmse.y(), 0.003);
   EXPECT_LT(rmse.z(), 0.005);
+  // The report's truth block (sls_link_accuracy.h): its link_at_mfs is the figure just computed
+  // (all 10 MFs matched on this seed), its fit_residual is Table 6.1's transfer_errors, and the
+  // printed line names both measures.
+  ASSERT_TRUE(rep.contains("truth")) << rep.dump();
+  ASSERT_EQ(rep["mfs"].get<size_t>(), n);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(rep["truth"]["arun"]["link_at_mfs"]["rmse_m"][size_t(i)].get<double>(), rmse(i), 1e-9);
+    EXPECT_NEAR(rep["truth"]["arun"]["fit_residual"]["rmse_m"][size_t(i)].get<double>(),
+                rep["arun"]["transfer_errors"]["rmse_m"][size_t(i)].get<double>(), 1e-12);
+  }
+  EXPECT_LT(rep["truth"]["arun"]["transferred"]["rmse_m"][0].get<double>(), 0.003);
+  EXPECT_NE(r.out.find("fit residual (Table 6.1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("vs truth: transferred MFs"), std::string::npos) << r.out;
 
   // A dataset whose SLS right image is missing: exit 1 naming it, nothing written, the store's
   // active SLS link unchanged.
