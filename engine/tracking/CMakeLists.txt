@@ -8,6 +8,7 @@ target_sources(pm_engine PRIVATE
   hole_centre_refinement.cpp
   noise_estimate.cpp
   silhouette_corner_refinement.cpp
+  silhouette_edge_run.cpp
   topology_buffers.cpp
   lk_registration.cpp
   coarse_gate.cpp

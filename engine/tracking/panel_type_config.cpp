@@ -43,8 +43,12 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SilhouetteCornerOptions, enabled
                                                 seed_directions, min_blur_px, max_blur_px, max_iterations,
                                                 min_angle_deg, min_contrast_sigma, max_residual_sigma,
                                                 max_vertex_std_px, max_vertex_std_click_px)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SilhouetteEdgeRunOptions, enabled, segment_px, min_segments,
+                                                max_run_px, band_px, straight_sigma, seed_direction_std_deg,
+                                                max_iterations)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
-                                                sampson_iterations, stereo_corner, stereo_restore_epipolar_px, silhouette)
+                                                sampson_iterations, stereo_corner, stereo_restore_epipolar_px, silhouette,
+                                                silhouette_run)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArrivalTrajectoryOptions, consensus_inlier_px,
                                                 consensus_max_scale, consensus_min_mfs, min_sigma_px, outlier_sigmas,
                                                 min_velocity_sigmas, max_sigma_periods, passed_sigmas,

@@ -6,6 +6,7 @@
 
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/signature_patch.h"
+#include "engine/tracking/silhouette_edge_run.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/stereo_initialization.h"
 #include "engine/tracking/topology_buffers.h"
@@ -75,6 +76,53 @@ void refineSilhouettes(const cv::Mat& grey, const cv::Mat& background, std::vect
   }
 }
 
+// The edge-run fit (silhouette_edge_run.h) of every MF that is not a hole and that the disk fits
+// left unrefined, or refined only to a click's precision, in this view; seeded by the edge
+// directions of this view's and the other view's disk fit (whichever ran); the more precise
+// accepted vertex wins.
+void refineSilhouetteRuns(const cv::Mat& grey, const cv::Mat& background, std::vector<Vec2>& points,
+                          std::vector<bool>& refined, const std::vector<HoleCentreResult>& holes,
+                          const SetupOptions& o, View view, std::vector<SupervisionEvent>& events,
+                          std::vector<SilhouetteCornerResult>& results,
+                          const std::vector<SilhouetteCornerResult>& other) {
+  if (!o.silhouette_run.enabled || !o.silhouette.enabled) return;
+  const double half = o.refinement.window_px / 2.0;
+  const double noise = estimateNoiseSigma(grey(mfRoi(points, o.refinement.roi_reserve_px, grey.size())));
+  auto ran = [](const SilhouetteCornerResult& r) {
+    return r.status != SilhouetteCornerStatus::Disabled && r.status != SilhouetteCornerStatus::OutsideImage &&
+           (r.normal_rad[0] != 0.0 || r.normal_rad[1] != 0.0);
+  };
+  for (size_t i = 0; i < points.size() && i < results.size(); ++i) {
+    if (i < holes.size() && holes[i].status == HoleCentreStatus::Refined) continue;
+    // A disk fit accepted as precise as a corner must be (max_vertex_std_px) stays; one accepted
+    // only under the click bar (max_vertex_std_click_px) is replaced by a more precise run.
+    const bool disk = results[i].status == SilhouetteCornerStatus::Refined;
+    if (disk && results[i].vertex_std_px <= o.silhouette.max_vertex_std_px) continue;
+    const bool corner = i < refined.size() && refined[i] && !disk;
+    SilhouetteCornerResult best{points[i]};
+    const SilhouetteCornerResult* seeds[2] = {&results[i], i < other.size() ? &other[i] : nullptr};
+    for (const SilhouetteCornerResult* seed : seeds) {
+      if (!seed || !ran(*seed)) continue;
+      const SilhouetteCornerResult r = refineSilhouetteEdgeRun(grey, background, points[i], half, noise, o.silhouette,
+                                                               o.silhouette_run, corner, seed->normal_rad, seed->blur_px);
+      if (r.status == SilhouetteCornerStatus::Refined &&
+          (best.status != SilhouetteCornerStatus::Refined || r.vertex_std_px < best.vertex_std_px))
+        best = r;
+    }
+    if (best.status != SilhouetteCornerStatus::Refined) continue;
+    if (disk && best.vertex_std_px >= results[i].vertex_std_px) continue;
+    std::ostringstream s;
+    s << "silhouette vertex moved " << (best.vertex - points[i]).norm() << " px from edge runs of "
+      << best.run_px[0] << " and " << best.run_px[1] << " px: angle " << best.angle_deg << " deg, contrast "
+      << best.contrast_sigma << " sigma_n, residual " << best.residual_sigma << " sigma_n, std "
+      << best.vertex_std_px << " px";
+    events.push_back({"silhouette_edge_run", view, static_cast<int>(i), s.str()});
+    results[i] = best;
+    points[i] = best.vertex;
+    if (i < refined.size()) refined[i] = true;
+  }
+}
+
 }  // namespace
 
 Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const SetupOptions& o) {
@@ -120,6 +168,13 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                     &sil_left, false);
   refineSilhouettes(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events, sil_left,
                     &sil_right, true);
+  // Both views' disk fits are known: the edge runs of what they left unrefined (the results are
+  // copied: each view's seeds are the other's disk fits, not its edge-run results).
+  const std::vector<SilhouetteCornerResult> disk_left = sil_left, disk_right = sil_right;
+  refineSilhouetteRuns(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events, sil_left,
+                       disk_right);
+  refineSilhouetteRuns(*ir, *br, stereo->right, rep.refined_right, left.hole, o, View::Right, rep.events, sil_right,
+                       disk_left);
   std::vector<Vec2> mfl = left.points, mfr = stereo->right;
   std::vector<bool> both(mfl.size());
   for (size_t i = 0; i < both.size(); ++i) both[i] = left.refined[i] && stereo->refined[i];

@@ -6,6 +6,7 @@
 #include "engine/tracking/hole_centre_refinement.h"
 #include "engine/tracking/initialization_data.h"
 #include "engine/tracking/silhouette_corner_refinement.h"
+#include "engine/tracking/silhouette_edge_run.h"
 
 namespace pm {
 
@@ -240,6 +241,9 @@ struct SetupOptions {
   // Our addition: MFs on the panel's silhouette are refined against the background frame, in
   // both views after the steps above (silhouette_corner_refinement.h).
   SilhouetteCornerOptions silhouette;
+  // Our addition: a silhouette MF that the disk fit leaves unrefined in a view is placed from its
+  // two edges' straight runs (silhouette_edge_run.h), seeded by either view's disk fit.
+  SilhouetteEdgeRunOptions silhouette_run;
 };
 
 // Detection's arrival rule: the closest-approach prediction (ArrivalTrajectory, our addition).

@@ -75,6 +75,7 @@ struct SilhouetteCornerResult {
   double vertex_std_px = 0.0;         // larger axis standard deviation
   double normal_rad[2] = {0.0, 0.0};  // the edges' inward normals (image angles), when a fit ran
   double blur_px = 0.0;
+  double run_px[2] = {0.0, 0.0};      // each edge's straight run (silhouette_edge_run.h); 0 = disk fit
 };
 
 // `grey` and `background` CV_8UC1 of the same size; the vertex must lie within `window_half_px` of

@@ -10,6 +10,7 @@
 //  - The simulator's door: none of its MFs is a hole or on the silhouette, so its set-up must be
 //    exactly what it is without the refinements.
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <string>
@@ -25,6 +26,7 @@
 #include "engine/tracking/panel_type_config.h"
 #include "engine/tracking/setup_controller.h"
 #include "engine/tracking/silhouette_corner_refinement.h"
+#include "engine/tracking/silhouette_edge_run.h"
 #include "sim_test_support.h"
 
 namespace pm {
@@ -138,15 +140,133 @@ TEST(SilhouetteCorner, FindsThePanelCornerOverAStructuredBackground) {
             SilhouetteCornerStatus::OutsideImage);
 }
 
+// The fender's front bottom corner in CamL, synthetic: a 160x160 view of a panel corner (panel to
+// the upper right of the vertex, edges tilted a few degrees, 88 deg between them) over a wall of
+// nearly the same grey at the vertex; the panel brightens away from it (3 + 0.5 r grey levels
+// above the wall at r px: 1.5 sigma_n at the vertex, 4 at 10 px, 14 at 50 px), as the fender's
+// does in CamL (seed 1: 5 grey levels next to the vertex, 15 at 20 px, 25 at 44 px). `bend`:
+// curvature of the left edge (1/px, the fender's outline bends ~1 px over 60 px); `arch`: the bottom
+// edge is instead a circle of that radius (the wheel arch: 58 px at 3.1 m) through the vertex.
+struct RunScene {
+  Vec2 c{70.3, 95.6};
+  Vec2 n1{std::cos(5.0 * M_PI / 180), std::sin(5.0 * M_PI / 180)};     // left edge, panel to the right
+  Vec2 n2{std::sin(3.0 * M_PI / 180), -std::cos(3.0 * M_PI / 180)};    // bottom edge, panel above
+  double bend = 0.0, arch = 0.0;
+  bool inside(double x, double y) const {
+    const Vec2 p = Vec2(x, y) - c;
+    const Vec2 t1(-n1.y(), n1.x());
+    const double along = t1.dot(p);
+    if (n1.dot(p) - 0.5 * bend * along * along <= 0) return false;
+    if (arch > 0) {
+      // The arch's centre below-right of the vertex: the circle passes through it, tangent to -n2's
+      // normal there, bulging into the panel side.
+      const Vec2 centre = -n2 * arch;
+      return (p - centre).norm() > arch;
+    }
+    return n2.dot(p) > 0;
+  }
+  static double wall(double x) { return 110.0 + 0.05 * x; }
+  double panel(double x, double y) const { return wall(x) + 3.0 + 0.5 * (Vec2(x, y) - c).norm(); }
+};
+
+cv::Mat renderRun(const RunScene& s, bool with_panel, std::mt19937& rng) {
+  constexpr int kN = 160, kSub = 4;
+  cv::Mat img(kN, kN, CV_32F);
+  for (int y = 0; y < kN; ++y)
+    for (int x = 0; x < kN; ++x) {
+      double sum = 0;
+      for (int j = 0; j < kSub; ++j)
+        for (int i = 0; i < kSub; ++i) {
+          const double u = x - 0.5 + (i + 0.5) / kSub, v = y - 0.5 + (j + 0.5) / kSub;
+          sum += with_panel && s.inside(u, v) ? s.panel(u, v) : RunScene::wall(u);
+        }
+      img.at<float>(y, x) = static_cast<float>(sum / (kSub * kSub));
+    }
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 0.7);
+  std::normal_distribution<float> n(0.0f, 2.0f);
+  for (int y = 0; y < kN; ++y)
+    for (int x = 0; x < kN; ++x) img.at<float>(y, x) += n(rng);
+  cv::Mat g;
+  img.convertTo(g, CV_8U);
+  return g;
+}
+
+TEST(SilhouetteEdgeRun, PlacesAFaintCornerFromItsEdgesFartherAlong) {
+  std::mt19937 rng(3);
+  const SilhouetteCornerOptions co;
+  const SilhouetteEdgeRunOptions ro;
+  // Seed directions off by the prior's 3 deg (SilhouetteEdgeRunOptions::seed_direction_std_deg),
+  // start 2.5 px off (a click).
+  const double dev = ro.seed_direction_std_deg * M_PI / 180;
+  const double seed[2] = {5.0 * M_PI / 180 + dev, std::atan2(-std::cos(3.0 * M_PI / 180), std::sin(3.0 * M_PI / 180)) - dev};
+  for (double bend : {0.0, 1.0 / 1000.0}) {
+    RunScene s;
+    s.bend = bend;
+    const cv::Mat bg = renderRun(s, false, rng), img = renderRun(s, true, rng);
+    const Vec2 start = s.c + Vec2(2.0, -1.5);
+    // The premise: the disk fit cannot place it (2-5 sigma_n on its 13.5 px disk).
+    const SilhouetteCornerResult disk = refineSilhouetteCorner(img, bg, start, 4.5, 2.0, co, false);
+    const bool disk_ok = disk.status == SilhouetteCornerStatus::Refined && (disk.vertex - s.c).norm() < 0.3;
+    EXPECT_FALSE(disk_ok) << silhouetteCornerStatusName(disk.status) << " " << (disk.vertex - s.c).norm();
+    const SilhouetteCornerResult r = refineSilhouetteEdgeRun(img, bg, start, 4.5, 2.0, co, ro, false, seed, 1.0);
+    ASSERT_EQ(r.status, SilhouetteCornerStatus::Refined)
+        << silhouetteCornerStatusName(r.status) << " runs " << r.run_px[0] << " / " << r.run_px[1] << " angle "
+        << r.angle_deg << " vertex " << (r.vertex - s.c).transpose();
+    const double err = (r.vertex - s.c).norm();
+    std::printf("[ measure ] edge run bend %.4f: vertex error %.3f px, std %.3f px, runs %.0f / %.0f px\n", bend, err,
+                r.vertex_std_px, r.run_px[0], r.run_px[1]);
+    // Within 3 std of the fit's own covariance (+0.05 px of model error: the panel's radial shading
+    // is not linear across the band), and within the click bar the fit promises
+    // (max_vertex_std_click_px, 0.6 px; the start is 2.5 px off). The seeds' 3 deg pull the
+    // directions through the prior while the edge next to the vertex is faint: angle within 3 deg.
+    EXPECT_LT(err, std::min(co.max_vertex_std_click_px, 3.0 * r.vertex_std_px + 0.05));
+    EXPECT_GE(std::min(r.run_px[0], r.run_px[1]), ro.min_segments * ro.segment_px);
+    EXPECT_NEAR(r.angle_deg, 88.0, 3.0);
+  }
+  // The wheel arch: the circular edge does not continue a line (or a constant curvature) for
+  // min_segments, so the corner is refused rather than placed on a chord.
+  {
+    RunScene s;
+    s.arch = 58.0;
+    const cv::Mat bg = renderRun(s, false, rng), img = renderRun(s, true, rng);
+    const SilhouetteCornerResult r =
+        refineSilhouetteEdgeRun(img, bg, s.c + Vec2(2.0, -1.5), 4.5, 2.0, co, ro, false, seed, 1.0);
+    EXPECT_TRUE(r.status != SilhouetteCornerStatus::Refined || (r.vertex - s.c).norm() < 3.0 * r.vertex_std_px)
+        << "error " << (r.vertex - s.c).norm() << " std " << r.vertex_std_px;
+  }
+  // A panel corner with panel all around (no background in the bands): refused.
+  {
+    std::mt19937 rng2(8);
+    const cv::Mat flat_bg = render(flat, Vec2(), 2.0, rng2);
+    const cv::Mat corner = render(quadrant, Vec2(32.2, 31.7), 2.0, rng2);
+    const double q[2] = {0.0, -M_PI / 2};
+    SilhouetteEdgeRunOptions short_run = ro;
+    short_run.max_run_px = 24.0;
+    EXPECT_NE(refineSilhouetteEdgeRun(corner, flat_bg, Vec2(32, 32), 4.5, 2.0, co, short_run, false, q, 1.0).status,
+              SilhouetteCornerStatus::Refined);
+  }
+  SilhouetteEdgeRunOptions off = ro;
+  off.enabled = false;
+  EXPECT_EQ(refineSilhouetteEdgeRun(cv::Mat(), cv::Mat(), Vec2(0, 0), 4.5, 2.0, co, off, false, seed, 1.0).status,
+            SilhouetteCornerStatus::Disabled);
+  EXPECT_EQ(refineSilhouetteEdgeRun(cv::Mat(), cv::Mat(), Vec2(0, 0), 4.5, 2.0, co, ro, false, seed, 1.0).status,
+            SilhouetteCornerStatus::OutsideImage);
+}
+
 TEST(FenderSetup, OptionsAreSetFromThePanelTypeJson) {
   auto c = panelTypeConfigFromJson(
       R"({"setup": {"refinement": {"hole_centre": {"enabled": false, "max_residual_sigma": 1.2}},
-                    "silhouette": {"arm_px": 7, "min_contrast_sigma": 4}}})");
+                    "silhouette": {"arm_px": 7, "min_contrast_sigma": 4},
+                    "silhouette_run": {"max_run_px": 40, "seed_direction_std_deg": 2}}})");
   ASSERT_TRUE(c.ok()) << c.message();
   EXPECT_FALSE(c->setup.refinement.hole_centre.enabled);
   EXPECT_DOUBLE_EQ(c->setup.refinement.hole_centre.max_residual_sigma, 1.2);
   EXPECT_DOUBLE_EQ(c->setup.silhouette.arm_px, 7.0);
   EXPECT_DOUBLE_EQ(c->setup.silhouette.min_contrast_sigma, 4.0);
+  EXPECT_DOUBLE_EQ(c->setup.silhouette_run.max_run_px, 40.0);
+  EXPECT_DOUBLE_EQ(c->setup.silhouette_run.seed_direction_std_deg, 2.0);
+  EXPECT_TRUE(c->setup.silhouette_run.enabled);
+  EXPECT_FALSE(panelTypeConfigFromJson(R"({"setup": {"silhouette_run": {"run_px": 40}}})").ok());
   EXPECT_TRUE(c->setup.silhouette.enabled);
   EXPECT_TRUE(c->setup.refinement.hole_centre.enabled == false && SetupOptions{}.refinement.hole_centre.enabled);
   // Off at re-initialization by default (its cost; ReinitializationOptions::refinement).
@@ -181,7 +301,7 @@ TEST(FenderSetup, HoleAndSilhouetteMfsMatchTheTruthInBothViews) {
   // MFs 3-5 (rear bottom, wheel-arch corners: 4-20 sigma_n) are refined from the click in at least
   // one view by the fits that promise a vertex std <= 0.6 px; bound 1 px (below every click error
   // of this render, 1.3-4.2 px; without the fits: L 3.95 px at MF 5, R 5.36 px at MF 3).
-  // MF 6 (front bottom: 1.3-3 sigma_n in CamL) has no usable contrast in CamL: not asserted.
+  // MF 6 (front bottom: 1.3-3 sigma_n in CamL next to the vertex): FrontBottomCornerIsPlacedFromItsEdgeRuns.
   for (int i : {7, 8, 9, 0, 1, 2, 3, 4, 5}) {
     const double tol = i >= 7 ? 0.3 : i <= 2 ? 0.5 : 1.0;
     const double el = (on->data.mf_left[i] - truth->init.mf_left[i]).norm();
@@ -195,6 +315,47 @@ TEST(FenderSetup, HoleAndSilhouetteMfsMatchTheTruthInBothViews) {
   int holes = 0;
   for (const auto& e : on->events) holes += e.kind == "hole_centre";
   EXPECT_EQ(holes, 3);
+}
+
+// MF 6, the front bottom corner: in CamL the panel's shading matches the wall next to the vertex
+// (1.3-3 sigma_n over the disk fit's 13.5 px), so no disk fit is accepted and its click error
+// stays (seed 1: 1.8 px along x, i.e. along the epipolar line, where no stereo constraint helps:
+// 35 mm of Z). Its edges reach 20-35 grey levels 20-70 px farther along, and the edge-run fit
+// (silhouette_edge_run.h) places it from them. Bounds: the run's acceptance bar for a click start
+// (max_vertex_std_click_px, 0.6 px) per view; the x-disparity, which carries Z (19 mm per px at
+// 3.1 m), within the same 0.6 px (measured seeds 1-5: 0.06-0.32 px, without the run 1.8-3 px
+// in CamL on seeds 1-2).
+TEST(FenderSetup, FrontBottomCornerIsPlacedFromItsEdgeRuns) {
+  const std::string dir = test::renderSim("fender_setup", "fender", "fender-people", "", 1);
+  ASSERT_FALSE(dir.empty());
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  ASSERT_TRUE(ds.ok() && truth.ok());
+  SetupOptions no_run;
+  no_run.silhouette_run.enabled = false;
+  auto on = setupOf(*ds, SetupOptions{});
+  auto off = setupOf(*ds, no_run);
+  ASSERT_TRUE(on.ok() && off.ok());
+  constexpr int kMf = 6;
+  auto errors = [&](const SetupReport& r) {
+    const Vec2 el = r.data.mf_left[kMf] - truth->init.mf_left[kMf], er = r.data.mf_right[kMf] - truth->init.mf_right[kMf];
+    return std::array<double, 3>{el.norm(), er.norm(), std::abs(el.x() - er.x())};
+  };
+  const auto e_on = errors(*on), e_off = errors(*off);
+  std::printf("[ measure ] fender MF 6 set-up error L %.2f R %.2f px, x-disparity %.2f px (without the edge run: %.2f %.2f %.2f)\n",
+              e_on[0], e_on[1], e_on[2], e_off[0], e_off[1], e_off[2]);
+  const double bar = SetupOptions{}.silhouette.max_vertex_std_click_px;
+  EXPECT_LT(e_on[0], bar);
+  EXPECT_LT(e_on[1], bar);
+  EXPECT_LT(e_on[2], bar);
+  bool placed = false;
+  for (const auto& e : on->events) placed |= e.kind == "silhouette_edge_run" && e.mf == kMf && e.view == View::Left;
+  EXPECT_TRUE(placed);
+  // The other MFs keep what the disk fits gave them unless the run is more precise than a
+  // click-bar disk fit: the upper outline corners (strong disk fits) are unchanged.
+  for (int i : {0, 1, 2}) {
+    EXPECT_EQ(on->data.mf_left[i], off->data.mf_left[i]) << "MF " << i;
+  }
 }
 
 TEST(FenderSetup, DoorSetUpIsUnchanged) {
