@@ -8,6 +8,7 @@
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
 #include "tests/engine/tracking/setup_scene.h"
+#include "tests/engine/tracking/sim_test_support.h"
 
 namespace {
 
@@ -71,9 +72,28 @@ void BM_Setup(benchmark::State& st) {
   auto& s = state();
   const auto f = s.scene.render(pm::test::SetupScene::initPose());
   const pm::SetupInput in{"door", f.left, f.right, s.bg_left, s.bg_right, s.init.mf_left};
-  for (auto _ : st) benchmark::DoNotOptimize(pm::runSetup(in, s.scene.rig()));
+  pm::SetupOptions o;  // edge_run 0: without the silhouette edge runs (silhouette_edge_run.h)
+  o.silhouette_run.enabled = st.range(0) != 0;
+  for (auto _ : st) benchmark::DoNotOptimize(pm::runSetup(in, s.scene.rig(), o));
 }
-BENCHMARK(BM_Setup)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Setup)->Arg(0)->Arg(1)->ArgName("edge_run")->Unit(benchmark::kMillisecond);
+
+// Set-up of the simulator's fender (one frame of fender-people rendered by build/bin/panelmark,
+// run from the repository root): 0 without, 1 with the silhouette edge runs
+// (silhouette_edge_run.h), which are tried for every non-hole MF that the disk fit leaves
+// unrefined or refined to a click's precision.
+void BM_SetupFender(benchmark::State& st) {
+  static const std::string dir = pm::test::renderSim("bench_setup", "fender", "fender-people", "", 1);
+  auto ds = pm::openDataset(dir);
+  if (dir.empty() || !ds) {
+    st.SkipWithError("cannot render fender-people (run from the repository root after building panelmark)");
+    return;
+  }
+  pm::SetupOptions o;
+  o.silhouette_run.enabled = st.range(0) != 0;
+  for (auto _ : st) benchmark::DoNotOptimize(pm::test::setupReportFromDataset(*ds, o));
+}
+BENCHMARK(BM_SetupFender)->Arg(0)->Arg(1)->ArgName("edge_run")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 // One core, as the targets are stated (OpenCV would otherwise spread LK over threads).
