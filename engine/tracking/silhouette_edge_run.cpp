@@ -69,8 +69,8 @@ bool geometry(const Line& e, const Line& other, double band, double blur, Geomet
   return true;
 }
 
-// Pixels of segments [first, last) of edge `e` (line `line`) next to `other`; false when any lies
-// outside the image.
+// Pixels of segments [first, last) of the edge (`line` bent by `kappa`) next to `other`; false when
+// the segments' box leaves the image.
 bool collect(const cv::Mat& grey, const cv::Mat& bg, const Vec2& start, const Line& line, double kappa,
              const Line& other, double blur, int first, int last, const SilhouetteEdgeRunOptions& o, std::vector<EdgePixel>* out) {
   Geometry geo;
@@ -92,11 +92,10 @@ bool collect(const cv::Mat& grey, const cv::Mat& bg, const Vec2& start, const Li
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       const Vec2 p = Vec2(x, y) - start;
-      const double a_v = geo.t.dot(p - geo.vertex);
-      const double d = n.dot(p) - line.rho - kappa * 0.5 * a_v * a_v;
+      const double a = geo.t.dot(p - geo.vertex);  // along the edge from the vertex
+      const double d = n.dot(p) - line.rho - kappa * 0.5 * a * a;
       if (std::abs(d) > o.band_px) continue;
       if (no.dot(p) - other.rho < o.band_px + 2.0 * blur) continue;
-      const double a = a_v;
       if (a < a0 || a >= a1) continue;
       const int seg = static_cast<int>(std::floor((a - geo.a_min) / o.segment_px));
       const double centre = geo.a_min + (seg + 0.5) * o.segment_px;
