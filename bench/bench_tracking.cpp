@@ -130,8 +130,6 @@ void BM_SupervisionRatio_640x480_10MF(benchmark::State& st) {
   st.counters["ratio"] = sup / plain;
 }
 
-// Supervised with the brightness-change check over supervised without it, interleaved in the
-// same run (the check's cost; lk_brightness_change.h).
 // Thread CPU time, ms: the 2 cores are shared, wall time is inflated by other processes.
 double cpuMs() {
   timespec ts{};
@@ -139,15 +137,16 @@ double cpuMs() {
   return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
 }
 
-// Supervised with the brightness-change check over supervised without it, interleaved in the
-// same run, thread CPU time (the check's cost; lk_brightness_change.h).
-void BM_BrightnessCheckRatio_640x480(benchmark::State& st) {
+// Supervised with an option on over the same with it off, interleaved in the same run, thread CPU
+// time per frame: the option's cost.
+template <class Toggle>
+void optionRatio(benchmark::State& st, Toggle toggle, const char* on_name, const char* off_name) {
   const Sequence& seq = sequence(1.0, int(st.range(0)));
   double on = 0, off = 0;
   for (auto _ : st) {
     for (int mode = 0; mode < 2; ++mode) {
       pm::TrackingOptions o;
-      o.lk.brightness_change = mode == 0;
+      toggle(o, mode == 0);
       const SceneFrame& f0 = seq.frames[0];
       auto c = pm::TrackingController::create(seq.scene->rig(), {f0.left, f0.right, f0.mf_left, f0.mf_right}, o);
       const double t0 = cpuMs();
@@ -155,9 +154,21 @@ void BM_BrightnessCheckRatio_640x480(benchmark::State& st) {
       (mode == 0 ? on : off) += cpuMs() - t0;
     }
   }
-  st.counters["check_cpu_ms_per_frame"] = on / double(st.iterations()) / (kFrames - 1);
-  st.counters["no_check_cpu_ms_per_frame"] = off / double(st.iterations()) / (kFrames - 1);
+  st.counters[on_name] = on / double(st.iterations()) / (kFrames - 1);
+  st.counters[off_name] = off / double(st.iterations()) / (kFrames - 1);
   st.counters["ratio"] = on / off;
+}
+
+// The brightness-change check (lk_brightness_change.h).
+void BM_BrightnessCheckRatio_640x480(benchmark::State& st) {
+  optionRatio(st, [](pm::TrackingOptions& o, bool on) { o.lk.brightness_change = on; }, "check_cpu_ms_per_frame",
+              "no_check_cpu_ms_per_frame");
+}
+
+// The drift correction against the reference appearance (reference_registration.h).
+void BM_ReferenceCorrectionRatio_640x480(benchmark::State& st) {
+  optionRatio(st, [](pm::TrackingOptions& o, bool on) { o.reference.enabled = on; }, "correction_cpu_ms_per_frame",
+              "no_correction_cpu_ms_per_frame");
 }
 
 #define PER_FRAME(b) \
@@ -173,5 +184,6 @@ PER_FRAME(BENCHMARK(BM_TrackFrame_Supervised_1392x1040)->Arg(10));
 BENCHMARK(BM_PyramidPair_640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SupervisionRatio_640x480_10MF)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_BrightnessCheckRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_ReferenceCorrectionRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 BENCHMARK_MAIN();

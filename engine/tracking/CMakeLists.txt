@@ -33,6 +33,7 @@ target_sources(pm_engine PRIVATE
   stereo_measurement.cpp
   vnc_matcher.cpp
   fine_supervisor.cpp
+  reference_registration.cpp
   motion_estimator.cpp
   tracking_controller.cpp
   track_result.cpp

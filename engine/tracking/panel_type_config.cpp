@@ -76,7 +76,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
                                                 consensus_final_inlier_px,
                                                 refinement_max_shift_px, match_sigma_px,
                                                 max_stereo_pose_sigma_px, previous_frame_fallback,
-                                                previous_frame_agreement_px,
+                                                previous_frame_agreement_px, start_fit_measured_only,
                                                 stereo_lk, refinement, sampson_iterations, stereo_corner)
 
 namespace {

@@ -446,6 +446,14 @@ struct ReinitializationOptions {
   // ... unless the MFs tracked from it miss this frame's own MFs matched in both views by more
   // than this: the coarse supervision's agreement tolerance (+-2 px, 5.4.1).
   double previous_frame_agreement_px = 2.0;
+  // The tracker's start (TrackingStart::predicted_left/right): the MFs re-initialization did not
+  // match but placed by its rigid motion (hidden ones) are not measurements, so they do not steer
+  // the first frame's fine-supervision fit; the model re-projects them. Measured with the
+  // reference correction on (tracking.reference): door-robot with a dropped frame (seed 4)
+  // translation 3.95 -> 3.20 mm; door-all seeds 1-5, door-robot seeds 1-2 within +-0.2 mm of Z.
+  // (Without the correction it was once seen to cost door-all seed 5 Z, 6.3 -> 10.9 mm; at
+  // e64c424 with the correction off it is the other way round, 11.3 -> 5.4 mm.)
+  bool start_fit_measured_only = true;
   // CamR guided by CamL (5.4.3.2): a CamR MF the gate did not keep is matched by stereo LK from
   // the refined current CamL MF (the set-up's 4.2.1 parameters), started at the gate's estimate.
   LkOptions stereo_lk;

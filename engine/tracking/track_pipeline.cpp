@@ -100,9 +100,10 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
         auto start = [&](const cv::Mat& l, const cv::Mat& r, const ReinitializationResult& x) {
           TrackingStart s{l, r, x.mf_left, x.mf_right, init.init_left, init.init_right, init.mf_left,
                           init.mf_right, init.mf_3d};
-          // x.predicted_left/right are not passed (TrackingStart::predicted_*): measured, they
-          // help door-robot seed 2 (max 2.57 -> 1.55 px) but cost door-all seeds 2, 3, 5 up to
-          // 4.6 mm of Z (seed 5: 6.3 -> 10.9 mm, over the 10 mm limit).
+          if (options.reinitialization.start_fit_measured_only) {
+            s.predicted_left = x.predicted_left;
+            s.predicted_right = x.predicted_right;
+          }
           return TrackingController::create(ds.sspme, s, options.tracking);
         };
         // A pose the MFs seen by both views do not pin down (occluders, ReinitializationOptions::

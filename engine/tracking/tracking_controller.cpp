@@ -8,6 +8,7 @@
 
 #include "engine/tracking/coarse_supervisor.h"
 #include "engine/tracking/motion_estimator.h"
+#include "engine/tracking/reference_registration.h"
 #include "engine/tracking/stereo_measurement.h"
 
 namespace pm {
@@ -124,6 +125,33 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
   return c;
 }
 
+void TrackingController::correctAgainstReference(const cv::Mat& left, const cv::Mat& right, CoarseOutcome& coarse,
+                                                 std::vector<SupervisionEvent>& events) const {
+  const ReferenceRegistrationOptions& o = options_.reference;
+  const double gain = referenceFusionGain(o.lk_step_sigma_px, o.match_sigma_px);
+  for (int v = 0; v < 2; ++v) {
+    const std::vector<Vec2>& ref_mf = v == 0 ? reference_.mf_left : reference_.mf_right;
+    const cv::Mat& ref_img = v == 0 ? reference_.image_left : reference_.image_right;
+    const Eigen::Matrix2d A = patternAffine(ref_mf, v == 0 ? last_.mf_left : last_.mf_right);
+    CoarseViewOutcome& view = coarse.view[v];
+    for (size_t i = 0; i < view.positions.size() && i < ref_mf.size(); ++i) {
+      const ReferenceMatch m = registerToReference(ref_img, ref_mf[i], v == 0 ? left : right, view.positions[i], A, o);
+      if (!m.accepted) continue;
+      // A measured MF moves by the fusion gain toward its reference match; an MF LK did not
+      // measure has nothing better than it.
+      const double k = view.measured[i] ? gain : 1.0;
+      if (k * m.shift_px >= o.event_min_shift_px) {
+        char detail[112];
+        std::snprintf(detail, sizeof detail, "moved %.2f px toward its match %.2f px away, zncc %.3f%s",
+                      k * m.shift_px, m.shift_px, m.zncc, view.measured[i] ? "" : " (LK had not measured it)");
+        events.push_back({"reference_corrected", View(v), int(i), detail});
+      }
+      view.positions[i] += k * (m.position - view.positions[i]);
+      view.measured[i] = true;
+    }
+  }
+}
+
 Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const cv::Mat& right_in) {
   auto left = checkFrame(left_in, rig_.left, "left");
   if (!left) return left.error();
@@ -196,6 +224,7 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
     }
     CoarseOutcome coarse = superviseCoarse(in[0], in[1], options_.coarse);
     out.events.insert(out.events.end(), coarse.events.begin(), coarse.events.end());
+    if (options_.reference.enabled) correctAgainstReference(*left, *right, coarse, out.events);
     StereoMeasurement m = measureStereo(rig_, F_, coarse.view[0].positions, coarse.view[1].positions,
                                         options_.sampson_iterations, options_.triangulation);
     set.mf_left = m.mf_left;

@@ -12,6 +12,7 @@
 
 #include "engine/core/expected.h"
 #include "engine/geometry/stereo_rig.h"
+#include "engine/tracking/coarse_supervisor.h"
 #include "engine/tracking/events.h"
 #include "engine/tracking/fine_supervisor.h"
 #include "engine/tracking/lk_tracker.h"
@@ -65,6 +66,10 @@ class TrackingController {
  private:
   TrackingController() = default;
   Expected<cv::Mat> checkFrame(const cv::Mat& image, const PinholeCamera& cam, const char* which) const;
+  // options.reference: every MF of both views registered against its reference window, from
+  // the coarse supervision's position (reference_registration.h).
+  void correctAgainstReference(const cv::Mat& left, const cv::Mat& right, CoarseOutcome& coarse,
+                               std::vector<SupervisionEvent>& events) const;
 
   StereoRig rig_;
   Mat3 F_ = Mat3::Identity();

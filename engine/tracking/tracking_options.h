@@ -116,6 +116,40 @@ struct VncOptions {
   double min_score = 0.8;          // accept the best candidate if its VNC score > 0.8
 };
 
+// Drift correction against the reference appearance (our addition; reference_registration.h,
+// Matthews et al. 2004): after coarse supervision each MF's window in the reference frame is
+// registered into the current frame from the supervised LK position (supervised mode only).
+struct ReferenceRegistrationOptions {
+  bool enabled = true;
+  // The window of the thesis' own reference-frame matching, VNC's 11x11 block-truncation window
+  // (5.4.2.2): large enough to hold both edges of a flange corner.
+  int window_px = 11;
+  int max_iterations = 10;         // Gauss-Newton steps (shift + gain + offset); 2-5 from LK
+  double epsilon_px = 0.01;        // converged when a step is this small (LK's epsilon_px)
+  // The registered window must correlate like the same surface under sensor noise: a flange
+  // corner of 20-30 grey levels in an 11x11 window against sigma = 2 noise correlates at
+  // ~0.97-0.99, an occluder across a third of the window drops it below ~0.8.
+  double min_zncc = 0.9;
+  // The correction may move an MF by at most half LK's 7x7 window (the same bound as set-up's
+  // "corrected" test, stereo_initialization): farther, it no longer refines LK's match but
+  // jumps to other content, e.g. the door's look-alike recess corners.
+  double max_shift_px = 3.5;
+  // A `reference_corrected` event is recorded when the correction moves an MF at least this far
+  // (~2x LK's 0.2 px per-step error: smaller moves are LK's noise, not a decision worth showing).
+  double event_min_shift_px = 0.5;
+  // Fusion of the two measurements of a measured MF (referenceFusionGain): frame-to-frame LK
+  // is precise per step but random-walks, the reference match does not drift but carries the
+  // appearance change since the reference (viewpoint, lighting on the bevelled corners). Each
+  // MF is a random walk of LK_step_sigma per frame observed by the match with match_sigma; the
+  // MF moves toward its match by the steady-state Kalman gain (0.48 with these defaults).
+  // lk_step_sigma_px: issue 5's figure for one 7x7 LK step on a 25-grey corner at sigma = 2.
+  // match_sigma_px: measured, the match against the set-up's point (so the set-up's own error
+  // excluded), RMS in x over all visible MFs of the tracked frames, seed 1: door-clean 0.19,
+  // door-robot 0.19, door-light 0.29 px; door-all seed 2 0.62 px (lighting and a 5 deg turn).
+  double lk_step_sigma_px = 0.2;
+  double match_sigma_px = 0.3;
+};
+
 struct TrackingOptions {
   // false = plain pyramidal LK with the residual gate only (`panelmark track --no-supervision`):
   // no coarse or fine supervision, no prediction, no Sampson correction of the tracked points.
@@ -124,6 +158,7 @@ struct TrackingOptions {
   CoarseSupervisionOptions coarse;
   FineSupervisionOptions fine;
   VncOptions vnc;
+  ReferenceRegistrationOptions reference;
   int sampson_iterations = 2;      // 5.4.2.1: Sampson's correction applied twice
   TriangulationMethod triangulation = TriangulationMethod::Linear;  // 5.2: linear (mid-point alt.)
   MotionMethod motion = MotionMethod::Arun;                         // 5.3: Arun (Kuang-Liu alt.)

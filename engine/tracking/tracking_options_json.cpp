@@ -98,6 +98,19 @@ Fields<VncOptions> vncFields() {
       .add("min_score", &VncOptions::min_score);
   return f;
 }
+Fields<ReferenceRegistrationOptions> referenceFields() {
+  Fields<ReferenceRegistrationOptions> f;
+  f.add("enabled", &ReferenceRegistrationOptions::enabled)
+      .add("window_px", &ReferenceRegistrationOptions::window_px)
+      .add("max_iterations", &ReferenceRegistrationOptions::max_iterations)
+      .add("epsilon_px", &ReferenceRegistrationOptions::epsilon_px)
+      .add("min_zncc", &ReferenceRegistrationOptions::min_zncc)
+      .add("max_shift_px", &ReferenceRegistrationOptions::max_shift_px)
+      .add("event_min_shift_px", &ReferenceRegistrationOptions::event_min_shift_px)
+      .add("lk_step_sigma_px", &ReferenceRegistrationOptions::lk_step_sigma_px)
+      .add("match_sigma_px", &ReferenceRegistrationOptions::match_sigma_px);
+  return f;
+}
 
 }  // namespace
 
@@ -107,6 +120,7 @@ std::string trackingOptionsToJson(const TrackingOptions& o, int indent) {
             {"coarse", coarseFields().dump(o.coarse)},
             {"fine", fineFields().dump(o.fine)},
             {"vnc", vncFields().dump(o.vnc)},
+            {"reference", referenceFields().dump(o.reference)},
             {"sampson_iterations", o.sampson_iterations},
             {"triangulation", o.triangulation == TriangulationMethod::Linear ? "linear" : "mid-point"},
             {"motion", o.motion == MotionMethod::Arun ? "arun" : "kuang-liu"}};
@@ -133,6 +147,7 @@ Expected<TrackingOptions> trackingOptionsFromJson(const std::string& text, const
     else if (k == "coarse") st = coarseFields().apply(o.coarse, v, where);
     else if (k == "fine") st = fineFields().apply(o.fine, v, where);
     else if (k == "vnc") st = vncFields().apply(o.vnc, v, where);
+    else if (k == "reference") st = referenceFields().apply(o.reference, v, where);
     else if (k == "sampson_iterations") {
       if (!v.is_number_integer()) return makeError(where + ": expected an integer");
       o.sampson_iterations = v.get<int>();
@@ -151,8 +166,10 @@ Expected<TrackingOptions> trackingOptionsFromJson(const std::string& text, const
     }
     if (!st) return st.error();
   }
-  if (o.lk.pyramid_levels < 1 || o.lk.window_px < 3 || o.vnc.search_px < 1 || o.vnc.mask_window_px < 3)
-    return makeError(source + ": lk.pyramid_levels >= 1, lk.window_px >= 3, vnc sizes >= 1/3 required");
+  if (o.lk.pyramid_levels < 1 || o.lk.window_px < 3 || o.vnc.search_px < 1 || o.vnc.mask_window_px < 3 ||
+      o.reference.window_px < 3)
+    return makeError(source + ": lk.pyramid_levels >= 1, lk.window_px >= 3, vnc sizes >= 1/3, "
+                     "reference.window_px >= 3 required");
   return o;
 }
 

@@ -63,3 +63,9 @@ panelmark_test(test_reinit_lookback
   SOURCES test_reinit_lookback.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Drift correction against the reference appearance: synthetic corners, and a door-clean render
+# tracked from a pose offset in depth and yaw (renders its own 11 frames).
+panelmark_test(test_reference_registration
+  SOURCES test_reference_registration.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
