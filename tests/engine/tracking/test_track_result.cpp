@@ -92,6 +92,14 @@ TEST(TrackingOptionsJson, OverridesOnlyTheGivenKeysAndRejectsUnknownOnes) {
   auto round = trackingOptionsFromJson(trackingOptionsToJson(TrackingOptions{}));
   ASSERT_TRUE(round.ok()) << round.message();
   EXPECT_EQ(round->vnc.search_px, 7);
+  // The drift correction's fields (tracking_options.h, ReferenceRegistrationOptions).
+  auto ref = trackingOptionsFromJson(R"({"reference": {"enabled": false, "min_zncc": 0.95, "match_sigma_px": 0.5}})");
+  ASSERT_TRUE(ref.ok()) << ref.message();
+  EXPECT_FALSE(ref->reference.enabled);
+  EXPECT_DOUBLE_EQ(ref->reference.min_zncc, 0.95);
+  EXPECT_DOUBLE_EQ(ref->reference.match_sigma_px, 0.5);
+  EXPECT_DOUBLE_EQ(ref->reference.max_shift_px, 3.5);  // default kept
+  EXPECT_FALSE(trackingOptionsFromJson(R"({"reference": {"window_px": 1}})").ok());
 }
 
 // Evaluation against a hand-made truth: known 2D offsets, known 3D errors, a lost MF.

@@ -88,8 +88,13 @@ class LightingSim : public ::testing::Test {
 TEST_F(LightingSim, BrightnessCheckKeepsTheMfsThroughTheLightingChange) {
   const std::string dir = test::renderSim("pm_light_sim", "door-light", "door-light", "", 9);
   ASSERT_FALSE(dir.empty()) << "panelmark sim failed";
-  const LightRun with = trackFromTruth(dir, TrackingOptions{});
-  TrackingOptions off;
+  // The drift correction against the reference appearance (tracking.reference) pulls LK back
+  // from the lighting drift too (without the check: max 1.47 px, Z 10.2 mm with it on); it is
+  // off in both runs so that this test isolates the brightness check.
+  TrackingOptions on;
+  on.reference.enabled = false;
+  const LightRun with = trackFromTruth(dir, on);
+  TrackingOptions off = on;
   off.lk.brightness_change = false;
   const LightRun without = trackFromTruth(dir, off);
   ASSERT_TRUE(with.ok && without.ok);
