@@ -124,11 +124,11 @@ struct ReferenceRegistrationOptions {
   // The window of the thesis' own reference-frame matching, VNC's 11x11 block-truncation window
   // (5.4.2.2): large enough to hold both edges of a flange corner.
   int window_px = 11;
-  int max_iterations = 10;         // Gauss-Newton steps (shift + gain + offset); 2-5 from LK
+  int max_iterations = 10;         // Gauss-Newton steps (shift + gain + offset) from LK's result
   double epsilon_px = 0.01;        // converged when a step is this small (LK's epsilon_px)
-  // The registered window must correlate like the same surface under sensor noise: a flange
-  // corner of 20-30 grey levels in an 11x11 window against sigma = 2 noise correlates at
-  // ~0.97-0.99, an occluder across a third of the window drops it below ~0.8.
+  // The registered window must correlate like the same surface: visible MFs of door-all seed 2
+  // (lighting change, 5 deg turn since the set-up) matched at 0.92-0.98; an occluder across part
+  // of the window (test_reference_registration) falls below it.
   double min_zncc = 0.9;
   // The correction may move an MF by at most half LK's 7x7 window (the same bound as set-up's
   // "corrected" test, stereo_initialization): farther, it no longer refines LK's match but
