@@ -586,15 +586,17 @@ int runSls(const Args& a) {
 
 std::vector<Option> common(std::vector<Option> own) {
   own.push_back({"out", "FILE", "calibration file to write", false, true});
-  own.push_back({"json", "FILE", "write the report (figures, per-view errors, rejections) as JSON"});
+  own.push_back({"json", "FILE", "write the report (figures, per-view errors, rejections) as JSON (docs/formats.md)"});
   own.push_back({"store", "DIR", "record the calibration in this station store as the active one"});
-  own.push_back({"user", "NAME", "who made the calibration (default: the store's user)"});
+  own.push_back({"user", "NAME", "who made the calibration, with --store [default: $USER, else panelmark]"});
   return own;
 }
 
-const Option kBoard{"board", "COLSxROWS", "checkerboard inner corners, e.g. 9x6"};
+const Option kBoard{"board", "COLSxROWS", "checkerboard inner corners, e.g. 9x6 (required without --dataset)"};
 const Option kSquare{"square", "METRES", "checkerboard square side", false, false, "0.025"};
-const Option kDataset{"dataset", "DIR", "a recorded calibration session (panelmark sim --scenario calib-*)"};
+Option sessionOption(const std::string& sessions) {
+  return {"dataset", "DIR", "a recorded " + sessions + " session (panelmark sim --scenario " + sessions + ") instead of the globs"};
+}
 const Option kLeft{"left", "GLOB", "CamL images (quoted pattern, sorted)"};
 const Option kRight{"right", "GLOB", "CamR images (quoted pattern, sorted)"};
 
@@ -604,9 +606,9 @@ Command makeCalibrateCommand() {
   Command intrinsics{.name = "intrinsics",
                      .summary = "One camera's intrinsics from checkerboard views (Zhang).",
                      .options = common({{"images", "GLOB", "checkerboard images (quoted pattern)"},
-                                        kDataset,
+                                        {"dataset", "DIR", "a recorded calib-stereo or calib-robot session instead of --images"},
                                         {"camera", "left|right", "with --dataset: which camera", false, false, "left"},
-                                        {"board", "COLSxROWS", "checkerboard inner corners", false, false, "9x6"},
+                                        {"board", "COLSxROWS", "checkerboard inner corners (with --dataset: the session's board)", false, false, "9x6"},
                                         kSquare,
                                         {"name", "NAME", "camera name stored in the file", false, false, "camera"},
                                         {"rational", "", "8-coefficient rational distortion model"},
@@ -614,8 +616,8 @@ Command makeCalibrateCommand() {
                      .run = runIntrinsics};
   Command stereo{.name = "stereo",
                  .summary = "Stereo rig (CamR -> CamL) from checkerboard pairs.",
-                 .options = common({kLeft, kRight, kDataset,
-                                    {"board", "COLSxROWS", "checkerboard inner corners", false, false, "9x6"},
+                 .options = common({kLeft, kRight, sessionOption("calib-stereo"),
+                                    {"board", "COLSxROWS", "checkerboard inner corners (with --dataset: the session's board)", false, false, "9x6"},
                                     kSquare,
                                     {"fix-intrinsics", "", "hold the per-camera intrinsics fixed"},
                                     {"rational", "", "8-coefficient rational distortion model"},
@@ -624,24 +626,24 @@ Command makeCalibrateCommand() {
                  .run = runStereo};
   Command wand{.name = "wand",
                .summary = "Stereo extrinsics from an LED wand (thesis 3.4).",
-               .options = common({kLeft, kRight, kDataset,
-                                  {"left-intrinsics", "FILE", "CamL camera file (calibrate intrinsics)"},
-                                  {"right-intrinsics", "FILE", "CamR camera file"},
-                                  {"led-distance", "METRES", "distance between the two LEDs"}}),
+               .options = common({kLeft, kRight, sessionOption("calib-wand"),
+                                  {"left-intrinsics", "FILE", "CamL camera file (calibrate intrinsics) [with --dataset: the session's]"},
+                                  {"right-intrinsics", "FILE", "CamR camera file [with --dataset: the session's]"},
+                                  {"led-distance", "METRES", "distance between the two LEDs [with --dataset: the session's]"}}),
                .run = runWand};
   Command robot{.name = "robot",
                 .summary = "Robot base <-> CamR from a board on the gripper (thesis 6.2.1).",
-                .options = common({kLeft, kRight, kDataset, kBoard, kSquare,
-                                   {"offset", "METRES", "board offset along the tool Z"},
-                                   {"rig", "FILE", "the SSPME rig file"},
-                                   {"poses", "FILE", "robot pose file (docs/calibration.md)"},
+                .options = common({kLeft, kRight, sessionOption("calib-robot"), kBoard, kSquare,
+                                   {"offset", "METRES", "board offset along the tool Z [default: 0; with --dataset: the session's]"},
+                                   {"rig", "FILE", "the SSPME rig file [with --dataset: the session's]"},
+                                   {"poses", "FILE", "robot pose file (docs/calibration.md) [with --dataset: the session's]"},
                                    {"no-refine", "", "keep the thesis's Arun result (no reprojection refinement)"}}),
                 .run = runRobot};
   Command sls{.name = "sls",
               .summary = "SLS left camera -> CamR from matched MFs (thesis 6.2.2).",
-              .options = common({{"sls-rig", "FILE", "the SLS rig file"},
+              .options = common({{"sls-rig", "FILE", "the SLS rig file [with --dataset: its calib/sls.yml]"},
                                  {"sls-mfs", "FILE", "JSON with mf_left, mf_right (SLS pixels)"},
-                                 {"camR-mfs", "FILE", "JSON with mf_3d (re-initialized MFs in CamR)"},
+                                 {"camR-mfs", "FILE", "JSON with mf_3d (the SSPME MFs in CamR, metres, same order)"},
                                  {"dataset", "DIR", "a station dataset: SLS MFs matched in its sls/ images from "
                                                     "its clicks; without --camR-mfs, the SSPME MFs from the "
                                                     "set-up of its init/ view"},

@@ -146,7 +146,7 @@ int runDemo(const Args& a) {
 Command makeDemoCommand() {
   return Command{.name = "demo",
                  .summary = "Run the demonstration on the embedded default station.",
-                 .options = {{"out", "DIR", "folder for the demo's files [default: a temp folder]"},
+                 .options = {{"out", "DIR", "folder for the demo's files [default: $TMPDIR/panelmark-demo, else /tmp/panelmark-demo]"},
                              {"seed", "N", "random seed", false, false, "1"},
                              {"frames", "N", "frame pairs of the simulated door-all sequence", false, false, "20"},
                              {"gui", "", "then replay the run in the station window (needs a display)"}},

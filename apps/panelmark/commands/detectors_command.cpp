@@ -59,7 +59,7 @@ Command makeDetectorsCommand() {
       .summary = "Compare feature detectors on the MFs of a sequence (success percentage, thesis 4.3.2).",
       .options = {{"dataset", "DIR", "simulated dataset (needs truth/)", false, true},
                   {"view", "NAME", "left or right", false, false, "left"},
-                  {"json", "FILE", "write P_s per detector as JSON"}},
+                  {"json", "FILE", "write P_s per detector as JSON (docs/formats.md)"}},
       .run = runDetectors};
 }
 

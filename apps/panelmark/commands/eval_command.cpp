@@ -82,7 +82,7 @@ Command makeEvalCommand() {
       .summary = "Score a tracking result against a simulated dataset's ground truth.",
       .options = {{"dataset", "DIR", "dataset folder with truth/", false, true},
                   {"result", "FILE", "tracking result (panelmark track --json)", false, true},
-                  {"json", "FILE", "write the scores as JSON"}},
+                  {"json", "FILE", "write the scores as JSON (docs/formats.md)"}},
       .details = "Errors: MF 2D per view (visible/hidden), MF 3D RMSE per axis, inter-frame "
                  "translation of the panel (at the true MF centroid), rotation, Table 5.1 transfer "
                  "errors. All max absolute error and RMSE per axis.",

@@ -97,10 +97,10 @@ Command makeSetupCommand() {
       .options = {{"store", "DIR", "station store (created if missing)", false, true},
                   {"dataset", "DIR", "dataset with init/, background/ and calib/sspme.yml", false, true},
                   {"panel-type", "NAME", "panel type name (letters, digits, _ . -)", false, true},
-                  {"clicks", "FILE", "approximate MF clicks (panelmark-clicks JSON); default DIR/init/mf_clicks.json"},
-                  {"options", "FILE", "panel type options JSON (setup/detection/reinitialization/tracking)"},
-                  {"json", "FILE", "write the set-up result (MFs, 3D, events) as JSON"}},
-      .details = "Writes a new <store>/panel_types/NAME.<time>/ and switches the panel type to it in one\n"
+                  {"clicks", "FILE", "approximate MF clicks (panelmark-clicks JSON) [default: the dataset's init/mf_clicks.json]"},
+                  {"options", "FILE", "panel type options JSON: setup/detection/reinitialization/tracking keys (docs/panel-type-options.md)"},
+                  {"json", "FILE", "write the set-up result (MFs, 3D, events) as JSON (docs/formats.md)"}},
+      .details = "Writes a new <store>/panel_types/NAME.<ms since 1970>/ and switches the panel type to it in one\n"
                  "transaction; a failed set-up leaves an existing panel type untouched. Uses the store's\n"
                  "active stereo calibration when there is one, else the dataset's calib/sspme.yml.",
       .run = runSetupCommand};

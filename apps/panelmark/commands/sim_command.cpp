@@ -86,7 +86,7 @@ Command makeSimCommand() {
                   {"scenario", "NAME", "scenario to render (see --list)"},
                   {"out", "DIR", "dataset folder to create (must not exist or be empty)"},
                   {"seed", "N", "random seed (noise, clicks, people)", false, false, "1"},
-                  {"frames", "N", "number of frame pairs [default: the whole 54 cm of travel]"},
+                  {"frames", "N", "number of frame pairs (calib-*: views) [default: the whole 54 cm of travel]"},
                   {"fps", "F", "frame rate, 0.5 .. 30 Hz [default: the scenario's]"},
                   {"set", "KEY=VALUE", "override one scenario parameter", true},
                   {"quiet", "", "no progress on stderr"}},

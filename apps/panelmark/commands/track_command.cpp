@@ -58,7 +58,7 @@ Command makeTrackCommand() {
                   {"panel-type", "NAME", "panel type set up in the store", false, true},
                   {"dataset", "DIR", "dataset folder (frames/, calib/)", false, true},
                   {"no-supervision", "", "plain pyramidal LK (no coarse/fine supervision)"},
-                  {"tracking-options", "FILE", "tracking options JSON (default: the panel type's)"},
+                  {"tracking-options", "FILE", "tracking options JSON used instead of the panel type's; keys not in it take the built-in defaults"},
                   {"start-frame", "N", "diagnostic: skip detection, re-initialize at frame N"},
                   {"json", "FILE", "write the tracking result (docs/formats.md)"}},
       .details = "Tracking uses the store's active stereo calibration when there is one (its image\n"
