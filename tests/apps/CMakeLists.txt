@@ -11,3 +11,9 @@ panelmark_test(test_track_cli
   LIBS pm_engine nlohmann_json::nlohmann_json
   LABELS cli tracking)
 add_dependencies(test_track_cli panelmark)
+
+# The panel-type options reference (docs/panel-type-options.*) against the engine's defaults.
+panelmark_test(test_options_reference
+  SOURCES test_options_reference.cpp
+  LIBS pm_engine nlohmann_json::nlohmann_json
+  LABELS cli docs)
