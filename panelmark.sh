@@ -42,6 +42,18 @@ install_missing() {
   "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# The real-image calibration tests read opencv-doc's stereo pairs. Slim Debian images tell dpkg
+# not to install /usr/share/doc/* (a path-exclude in /etc/dpkg/dpkg.cfg.d/): the package is then
+# "installed" without them and those tests skip. Say so instead of letting them skip silently.
+check_test_data() {
+  local f=/usr/share/doc/opencv-doc/examples/data/left01.jpg
+  if [[ ! -f $f ]]; then
+    log "warning: $f is missing although opencv-doc is installed (a dpkg path-exclude for"
+    log "  /usr/share/doc?): the real-data calibration tests will be skipped. Remove the exclude"
+    log "  and run: apt-get install --reinstall opencv-doc"
+  fi
+}
+
 BUILD_DIR=${BUILD_DIR:-build}
 # ccache keys on paths relative to the checkout, so a clean clone elsewhere reuses the cache.
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
@@ -78,6 +90,7 @@ case "$cmd" in
     ;;
   test)
     install_missing
+    check_test_data
     configure_and_build
     log "running tests"
     cd "$BUILD_DIR"
