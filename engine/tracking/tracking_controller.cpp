@@ -129,14 +129,23 @@ void TrackingController::correctAgainstReference(const cv::Mat& left, const cv::
                                                  std::vector<SupervisionEvent>& events) const {
   const ReferenceRegistrationOptions& o = options_.reference;
   const double gain = referenceFusionGain(o.lk_step_sigma_px, o.match_sigma_px);
+  // Both views or neither (h-drift): a one-view correction moves the disparity (1 px is ~19 mm
+  // of depth at 3.1 m); an MF re-emerging in one view only snapped alone (door-all 10 fps s1,
+  // frame 234: 2.7 px).
+  std::vector<ReferenceMatch> match[2];
   for (int v = 0; v < 2; ++v) {
     const std::vector<Vec2>& ref_mf = v == 0 ? reference_.mf_left : reference_.mf_right;
     const cv::Mat& ref_img = v == 0 ? reference_.image_left : reference_.image_right;
     const Eigen::Matrix2d A = patternAffine(ref_mf, v == 0 ? last_.mf_left : last_.mf_right);
+    const CoarseViewOutcome& view = coarse.view[v];
+    for (size_t i = 0; i < view.positions.size() && i < ref_mf.size(); ++i)
+      match[v].push_back(registerToReference(ref_img, ref_mf[i], v == 0 ? left : right, view.positions[i], A, o));
+  }
+  for (int v = 0; v < 2; ++v) {
     CoarseViewOutcome& view = coarse.view[v];
-    for (size_t i = 0; i < view.positions.size() && i < ref_mf.size(); ++i) {
-      const ReferenceMatch m = registerToReference(ref_img, ref_mf[i], v == 0 ? left : right, view.positions[i], A, o);
-      if (!m.accepted) continue;
+    for (size_t i = 0; i < match[v].size(); ++i) {
+      const ReferenceMatch& m = match[v][i];
+      if (!m.accepted || i >= match[1 - v].size() || !match[1 - v][i].accepted) continue;
       // A measured MF moves by the fusion gain toward its reference match; an MF LK did not
       // measure has nothing better than it.
       const double k = view.measured[i] ? gain : 1.0;
