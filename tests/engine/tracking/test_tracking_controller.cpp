@@ -100,8 +100,11 @@ TEST(TrackingController, CleanSequenceStaysOnTheMfs) {
 // the clean test's tolerances; LK on raw intensities alone follows the dimming.
 TEST(TrackingController, BrightnessCheckFollowsTheMfsThroughADimming) {
   test::SyntheticScene a(1), b(1);
+  // Raw intensities without any photometric model: the reference correction registers with a
+  // gain and an offset too and would rescue raw LK here (1.5 px max with both-view matches).
   TrackingOptions raw_only;
   raw_only.lk.brightness_change = false;
+  raw_only.reference.enabled = false;
   const RunErrors c = run(a, TrackingOptions{}, 8, {}, -0.06);
   const RunErrors raw = run(b, raw_only, 8, {}, -0.06);
   std::printf("dimming: brightness check 2D RMSE %.3f px (max %.3f), Z %.2f mm; raw %.3f px (max %.3f), Z %.2f mm\n",
