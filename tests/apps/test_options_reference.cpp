@@ -1,8 +1,8 @@
 // The panel-type options reference (docs/panel-type-options.json, .md) against the engine's real
 // defaults: every key a user can set must be documented with its current default. When a field
 // is added, renamed or re-tuned, this fails and writes the current defaults to
-// panel-type-options.current.json in the working folder's build tree; regenerate with
-//   cp build/panel-type-options.current.json docs/panel-type-options.json
+// panel-type-options.current.json in the temp folder; regenerate with
+//   cp /tmp/panel-type-options.current.json docs/panel-type-options.json
 //   python3 scripts/options_reference.py docs/panel-type-options.json > docs/panel-type-options.md
 
 #include <gtest/gtest.h>
@@ -53,8 +53,8 @@ TEST(OptionsReference, JsonFileIsTheEngineDefaults) {
   const json documented = json::parse(text, nullptr, false);
   ASSERT_FALSE(documented.is_discarded()) << "docs/panel-type-options.json is not valid JSON";
   if (documented != current) {
-    const auto out = std::filesystem::path(std::getenv("PANELMARK_BIN") ? std::getenv("PANELMARK_BIN") : ".") / ".." /
-                     "panel-type-options.current.json";
+    // The temp folder: always writable, never inside someone else's checkout.
+    const auto out = std::filesystem::temp_directory_path() / "panel-type-options.current.json";
     std::ofstream(out) << current.dump(2) << "\n";
     // Name the first difference so the failure says what changed.
     const json diff = json::diff(documented, current);
