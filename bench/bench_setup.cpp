@@ -56,7 +56,9 @@ void BM_Reinitialization(benchmark::State& st) {
   // default); 2: the default (per-MF vote search, ECC, rigid consensus of both views);
   // 3: the default without the ECC stages; 4: the default with the whole-region search instead of
   // the per-MF vote; 5: the default with the exhaustive vote (every offset of every candidate);
-  // 6: the default with the round-hole centre fit (hole_centre_refinement.h) on in refineMfs.
+  // 6: the default with the round-hole centre fit (hole_centre_refinement.h) on in refineMfs;
+  // 7: the default without the stereo-consistent corners (StereoCornerOptions; the previous default);
+  // 8: the default with the set-up's two edge-fit passes in the stereo corners.
   pm::ReinitializationOptions o;
   o.coarse_alignment = st.range(0) != 0;
   o.vote_search = o.rigid_consensus = st.range(0) >= 2;
@@ -64,19 +66,25 @@ void BM_Reinitialization(benchmark::State& st) {
   if (st.range(0) == 4) o.vote_search = false;
   if (st.range(0) == 5) o.vote_coarse_stride = 1;
   if (st.range(0) == 6) o.refinement.hole_centre.enabled = true;
+  if (st.range(0) == 7) o.stereo_corner.enabled = false;
+  if (st.range(0) == 8) o.stereo_corner.edges.iterations = 2;
   for (auto _ : st) benchmark::DoNotOptimize(pm::reinitialize(s.init, s.scene.rig(), s.rotated.left, s.rotated.right, o));
 }
-BENCHMARK(BM_Reinitialization)->Arg(2)->Arg(6)->Arg(5)->Arg(3)->Arg(4)->Arg(1)->Arg(0)->ArgName("variant")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reinitialization)->Arg(2)->Arg(7)->Arg(8)->Arg(6)->Arg(5)->Arg(3)->Arg(4)->Arg(1)->Arg(0)->ArgName("variant")->Unit(benchmark::kMillisecond);
 
+// variant 0: the default; 1: without the stereo-consistent corners (the previous default).
 void BM_Setup(benchmark::State& st) {
   auto& s = state();
   const auto f = s.scene.render(pm::test::SetupScene::initPose());
   const pm::SetupInput in{"door", f.left, f.right, s.bg_left, s.bg_right, s.init.mf_left};
-  pm::SetupOptions o;  // edge_run 0: without the silhouette edge runs (silhouette_edge_run.h)
+  // edge_run 0: without the silhouette edge runs (silhouette_edge_run.h); 2: the default without
+  // the stereo-consistent corners (StereoCornerOptions; the previous default).
+  pm::SetupOptions o;
   o.silhouette_run.enabled = st.range(0) != 0;
+  if (st.range(0) == 2) o.stereo_corner.enabled = false;
   for (auto _ : st) benchmark::DoNotOptimize(pm::runSetup(in, s.scene.rig(), o));
 }
-BENCHMARK(BM_Setup)->Arg(0)->Arg(1)->ArgName("edge_run")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Setup)->Arg(0)->Arg(1)->Arg(2)->ArgName("edge_run")->Unit(benchmark::kMillisecond);
 
 // Set-up of the simulator's fender (one frame of fender-people rendered by build/bin/panelmark,
 // run from the repository root): 0 without, 1 with the silhouette edge runs

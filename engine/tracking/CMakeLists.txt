@@ -4,6 +4,7 @@ target_sources(pm_engine PRIVATE
   mf_refinement.cpp
   corner_edge_refinement.cpp
   stereo_corner_refinement.cpp
+  setup_depth_fusion.cpp
   corner_model_fit.cpp
   hole_centre_refinement.cpp
   noise_estimate.cpp

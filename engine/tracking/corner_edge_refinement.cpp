@@ -290,8 +290,16 @@ bool fitStepModel(const cv::Mat& grey, Line& line, const std::vector<Edgel>& es,
   const double w = o.strip_half_px;
   std::vector<Vec2> px;
   std::vector<double> val;
-  const int x0 = static_cast<int>(std::floor(p0.x() - (hi - lo) - w - 2)), x1 = static_cast<int>(std::ceil(p0.x() + (hi - lo) + w + 2));
-  const int y0 = static_cast<int>(std::floor(p0.y() - (hi - lo) - w - 2)), y1 = static_cast<int>(std::ceil(p0.y() + (hi - lo) + w + 2));
+  // The strip's bounding box (its four corners, one pixel of margin).
+  double bx0 = 1e300, bx1 = -1e300, by0 = 1e300, by1 = -1e300;
+  for (const double along : {lo - 0.5, hi + 0.5})
+    for (const double across : {-w, w}) {
+      const Vec2 q = p0 + (along - t0.dot(p0)) * t0 + across * line.n;
+      bx0 = std::min(bx0, q.x()); bx1 = std::max(bx1, q.x());
+      by0 = std::min(by0, q.y()); by1 = std::max(by1, q.y());
+    }
+  const int x0 = static_cast<int>(std::floor(bx0 - 1)), x1 = static_cast<int>(std::ceil(bx1 + 1));
+  const int y0 = static_cast<int>(std::floor(by0 - 1)), y1 = static_cast<int>(std::ceil(by1 + 1));
   for (int y = std::max(0, y0); y <= std::min(grey.rows - 1, y1); ++y)
     for (int x = std::max(0, x0); x <= std::min(grey.cols - 1, x1); ++x) {
       const Vec2 p(x, y);
@@ -325,32 +333,32 @@ bool fitStepModel(const cv::Mat& grey, Line& line, const std::vector<Edgel>& es,
   double a1 = 0.0, b1 = 0.0;
   std::vector<double> tau(px.size());
   for (size_t i = 0; i < px.size(); ++i) tau[i] = t0.dot(px[i]) / 10.0;
-  std::vector<double> r(px.size());
+  std::vector<double> r(px.size()), us(px.size()), Phis(px.size()), ar(px.size());
   for (int it = 0; it < 15; ++it) {
     const Vec2 n(std::cos(phi), std::sin(phi)), dn(-std::sin(phi), std::cos(phi));
     Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
     Eigen::Matrix<double, 7, 1> g = Eigen::Matrix<double, 7, 1>::Zero();
-    for (size_t i = 0; i < px.size(); ++i) {
-      const double u = (n.dot(px[i]) - e) / s;
-      const double Phi = 0.5 * std::erfc(-u / std::sqrt(2.0));
-      r[i] = val[i] - (a + a1 * tau[i] + (b + b1 * tau[i]) * Phi);
+    for (size_t i = 0; i < px.size(); ++i) {  // the model once per pixel (erfc dominates the cost)
+      us[i] = (n.dot(px[i]) - e) / s;
+      Phis[i] = 0.5 * std::erfc(-us[i] / std::sqrt(2.0));
+      r[i] = val[i] - (a + a1 * tau[i] + (b + b1 * tau[i]) * Phis[i]);
     }
-    std::vector<double> ar(r.size());
     for (size_t i = 0; i < r.size(); ++i) ar[i] = std::abs(r[i]);
     std::nth_element(ar.begin(), ar.begin() + static_cast<long>(ar.size() / 2), ar.end());
     const double k = std::max(2.0, 2.5 * 1.4826 * ar[ar.size() / 2]);
     for (size_t i = 0; i < px.size(); ++i) {
-      const double u = (n.dot(px[i]) - e) / s;
-      const double Phi = 0.5 * std::erfc(-u / std::sqrt(2.0));
+      const double u = us[i];
+      const double Phi = Phis[i];
       const double phid = std::exp(-0.5 * u * u) / std::sqrt(2.0 * kPi);
       const double bb = b + b1 * tau[i];
       Eigen::Matrix<double, 7, 1> J;
       J << bb * phid * dn.dot(px[i]) / s, -bb * phid / s, 1.0, Phi, -bb * phid * u / s,
           drift ? tau[i] : 0.0, drift ? Phi * tau[i] : 0.0;
       const double wt = std::abs(r[i]) <= k ? 1.0 : k / std::abs(r[i]);
-      H += wt * J * J.transpose();
+      H.selfadjointView<Eigen::Lower>().rankUpdate(J, wt);  // the lower triangle only
       g += wt * J * r[i];
     }
+    H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
     if (!drift) H(5, 5) = H(6, 6) = 1.0;
     H.diagonal() *= 1.0 + 1e-3;
     const Eigen::Matrix<double, 7, 1> step = H.ldlt().solve(g);
@@ -380,6 +388,12 @@ CornerEdgeResult refineCornerByEdges(const cv::Mat& grey, const Vec2& start, con
   // for it keeps the annulus' support).
   const int arm_half = static_cast<int>(std::ceil(std::max(o.arm_length_px, o.outer_radius_px) + o.max_shift_px)) + 3;
   const double min_sin = std::sin(o.min_angle_deg * kPi / 180.0);
+  // The arms' gradient once for every iteration and line: centred on the start, grown by the
+  // distance the iterations may move the corner (the same values where the per-iteration patch
+  // reached: Sobel differs only in a patch's outermost pixels).
+  std::optional<Gradient> arm_gradient;
+  if (o.arm_length_px > o.outer_radius_px)
+    arm_gradient = gradientAround(grey, start, arm_half + static_cast<int>(std::ceil(o.max_shift_px)) * std::max(1, o.iterations) + 1);
   Vec2 c = start;
   for (int it = 0; it < std::max(1, o.iterations); ++it) {
     const auto g = gradientAround(grey, c, half);
@@ -418,8 +432,10 @@ CornerEdgeResult refineCornerByEdges(const cv::Mat& grey, const Vec2& start, con
           if (&l != (k == 0 ? first : second)) others.push_back(l);
         double lo = 0.0, hi = 0.0;
         extentOf(es, fitted[k], lo, hi);
-        if (o.arm_length_px > o.outer_radius_px)
-          if (const auto ga = gradientAround(grey, c, arm_half)) traceArm(*ga, fitted[k], es, c, o, lo, hi);
+        if (o.arm_length_px > o.outer_radius_px) {
+          if (arm_gradient) traceArm(*arm_gradient, fitted[k], es, c, o, lo, hi);
+          else if (const auto ga = gradientAround(grey, c, arm_half)) traceArm(*ga, fitted[k], es, c, o, lo, hi);
+        }
         fitStepModel(grey, fitted[k], es, others, o, lo, hi);
       }
     Eigen::Matrix2d A;

@@ -32,7 +32,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_lev
                                                 subpix_half_window, subpix_max_iterations, subpix_epsilon,
                                                 corner_model, edge_intersection, hole_centre)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoCornerOptions, enabled, edges, lk_window_px,
-                                                lk_max_iterations, lk_epsilon, max_disagreement_px)
+                                                lk_max_iterations, lk_epsilon, max_disagreement_px,
+                                                corner_disparity_weight)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,
                                                 max_iterations, epsilon)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_px, relative_tol_px,
@@ -81,7 +82,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
                                                 refinement_max_shift_px, match_sigma_px,
                                                 max_stereo_pose_sigma_px, previous_frame_fallback,
                                                 previous_frame_agreement_px, start_fit_measured_only,
-                                                stereo_lk, refinement, sampson_iterations, stereo_corner)
+                                                stereo_lk, refinement, sampson_iterations, stereo_corner,
+                                                setup_depth_fusion, fusion_setup_sigma_px,
+                                                fusion_reinit_sigma_px)
 
 namespace {
 

@@ -12,6 +12,7 @@
 #include "engine/tracking/lk_registration.h"
 #include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/mf_refinement.h"
+#include "engine/tracking/setup_depth_fusion.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/mf_vote_search.h"
 #include "engine/tracking/rigid_consensus.h"
@@ -392,6 +393,29 @@ bool consensusRegistration(const InitializationData& init, const StereoRig& rig,
   return true;
 }
 
+// The MFs matched in both views: their triangulation fused with the set-up's 3D MF moved by the
+// re-initialization's motion (setup_depth_fusion.h), both views placed at the fused point's projection.
+void fuseWithSetupMfs(const StereoRig& rig, const InitializationData& init, const RigidTransform& M,
+                      const StereoMfMatches& fm, const ReinitializationOptions& o, std::vector<Vec2>& pl,
+                      std::vector<Vec2>& pr, std::vector<SupervisionEvent>& events) {
+  auto c = correctAndTriangulate(rig, pl, pr, o.sampson_iterations);
+  if (!c) return;
+  for (size_t i = 0; i < pl.size(); ++i) {
+    if (!fm.valid_left[i] || !fm.valid_right[i]) continue;
+    const Eigen::Index k = static_cast<Eigen::Index>(i);
+    const Vec3 X = fuseWithSetupPoint(rig, c->xyz.col(k), o.fusion_reinit_sigma_px, init.mf_3d.col(k),
+                                      o.fusion_setup_sigma_px, M);
+    const Vec2 ql = rig.left.project(rig.right_to_left.apply(X)), qr = rig.right.project(X);
+    if (!ql.allFinite() || !qr.allFinite()) continue;
+    std::ostringstream s;
+    s << "fused with the set-up's 3D MF: moved " << (ql - pl[i]).norm() << " px (CamL), " << (qr - pr[i]).norm()
+      << " px (CamR)";
+    events.push_back({"setup_depth_fused", View::Left, static_cast<int>(i), s.str()});
+    pl[i] = ql;
+    pr[i] = qr;
+  }
+}
+
 }  // namespace
 
 Expected<ReinitializationResult> reinitialize(const InitializationData& init, const StereoRig& rig,
@@ -509,6 +533,7 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
           break;
         }
       }
+      if (o.setup_depth_fusion) fuseWithSetupMfs(rig, init, M, fm, o, pl, pr, res.events);
     } else {
       res.events.push_back({"no_rigid_consensus", View::Left, -1, "per-view coarse gate instead"});
     }

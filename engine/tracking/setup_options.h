@@ -166,12 +166,13 @@ struct MfRefinementOptions {
 // through a disparity measured by registering CamL's MF neighbourhood into CamR: 0.29/0.34 px
 // per view and 0.18 px of disparity error (seeds 1 and 2).
 struct StereoCornerOptions {
-  // Off by default: on the door it halves the tracked 2D error (door-clean seeds 1/2: 0.51/0.60
-  // -> 0.28/0.32 px) but the depth does not improve in every disturbed scenario (door-robot,
-  // -curved, -rotated seed 2: Z +1.6 to +2.7 mm; docs/estimator.md). Enable it in set-up AND
+  // On by default (set-up and re-initialization; docs/estimator.md): door-clean seeds 1-5
+  // tracked 2D RMSE 0.50-0.60 -> 0.29-0.33 px, re-initialization over the arrival grid worst
+  // 0.66 -> 0.47 px RMS, with the disparity mixed as below (corner_disparity_weight) so that
+  // the depth keeps cornerSubPix's at the set-up pose. Enable it in set-up AND
   // re-initialization together: set-up alone mixes unbiased init MFs with cornerSubPix-biased
   // re-initialized ones (door-clean Z 4.6 -> 7.6 mm).
-  bool enabled = false;
+  bool enabled = true;
   // Per-view corners: the edge intersection with long arms (CornerEdgeOptions::arm_length_px;
   // `enabled` is implied). 60 px: measured 0.33 px per view at 24 and 40 px, 0.32 at 60 (door,
   // seed 1, noise); the trace stops earlier where the ridge ends (the crease at the band's inner
@@ -188,6 +189,14 @@ struct StereoCornerOptions {
   // the per-view corners stay (a wrong registration, or a different corner picked in a view):
   // both per-view corners are within ~1 px of the vertex (cornerSubPix's worst door bias 0.9 px).
   double max_disagreement_px = 1.0;
+  // The disparity given to both views: this weight on cornerSubPix's (the incoming points'),
+  // the rest on the registration's. Both are biased per MF and pose by the rendering of the
+  // recess (noise-free door, whole travel: 0.145 px RMS each, with different per-MF patterns;
+  // registering without the recess wedge did not change it) and the registration is less noisy
+  // (sigma 2 noise: 0.17-0.18 vs 0.25-0.27 px RMS over the travel, door-clean seeds 1-4). The
+  // mean: 0.18-0.20 px over the travel and, at the set-up pose, cornerSubPix's smaller bias
+  // (noise-free frame 10: 0.13 vs 0.17 px RMS over the 10 MFs). 0 = the registration alone.
+  double corner_disparity_weight = 0.5;
 };
 
 // Pyramidal LK (Bouguet) as used between stereo views at set-up (4.2.1).
@@ -379,8 +388,15 @@ struct ReinitializationOptions {
   // levels cover (the ROI-sized images are too small for 7).
   LkOptions refine_lk{.pyramid_levels = 4, .window_px = 7};
   // After the consensus path's Shi-Tomasi refinement, for MFs refined in both views: the set-up's
-  // stereo-consistent corner refinement (StereoCornerOptions; the tracked MFs start here).
-  StereoCornerOptions stereo_corner;
+  // stereo-consistent corner refinement (StereoCornerOptions; the tracked MFs start here), with
+  // one edge-fit pass instead of two (CornerEdgeOptions::iterations) for the 30 ms budget (issue
+  // 5; bench_setup BM_Reinitialization variants 2 / 8 / 7: the second pass re-centres the annulus
+  // on the first intersection, ~5 ms of CPU for the 20 MF views).
+  StereoCornerOptions stereo_corner = [] {
+    StereoCornerOptions s;
+    s.edges.iterations = 1;
+    return s;
+  }();
   // Per-MF local search after the alignment (issue 5): one homography is 3-12 px off on the
   // curved skin, and LK from the warped frame fails where the recess shading changes with the
   // panel's angle. Each MF's init patch, warped by the homography, is found by ZNCC in a small
@@ -475,6 +491,25 @@ struct ReinitializationOptions {
     return r;
   }();
   int sampson_iterations = 2;        // 5.4.3.2
+  // Set-up depth carried through (our addition, issue 5; setup_depth_fusion.h): an MF matched in
+  // both views is triangulated from its refined positions and fused with the set-up's 3D MF moved
+  // by the re-initialization's rigid motion, each weighted by the information of its two image
+  // observations; both views then take the fused point's projection. Why: the re-initialized MFs
+  // fix the track's depth (the tracker keeps their disparity), and one re-initialization frame's
+  // disparity errs like the set-up's (~0.2 px RMS, ~4 mm of Z), independently of it; two
+  // independent estimates halve the variance. On a turned arrival the set-up point's uncertain
+  // direction (its viewing ray at set-up) is turned away from the current one, so each estimate
+  // fixes what the other does not.
+  // Off by default: measured mixed (docs/estimator.md): on door-clean the re-initialization frame
+  // is at the set-up pose, where both estimates share the rendering's per-MF disparity bias and
+  // fusion changes nothing; elsewhere it helped some runs and hurt others (door-all seed 1 tracked
+  // 2D 1.36 -> 0.93 px, seed 2 0.96 -> 1.07 px; door-robot seed 2 Z 4.6 -> 5.9 mm).
+  bool setup_depth_fusion = false;
+  // Per-view noise of the two estimates: measured MF errors vs truth on the door (door-clean
+  // seeds 1-4): set-up and re-initialization corners both 0.3-0.35 px RMS per view. Equal
+  // weights at an untilted arrival; their ratio matters, not their scale.
+  double fusion_setup_sigma_px = 0.35;
+  double fusion_reinit_sigma_px = 0.35;
 };
 
 }  // namespace pm

@@ -1,5 +1,6 @@
 #include "engine/tracking/stereo_corner_refinement.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include <opencv2/video/tracking.hpp>
@@ -53,10 +54,13 @@ StereoCornerResult refineStereoCorners(const cv::Mat& left, const cv::Mat& right
       }
       continue;
     }
-    // Both views' estimates of the CamL position (CamR's carried back by d), averaged.
+    // Both views' estimates of the CamL position (CamR's carried back by d), averaged; the
+    // disparity given to them mixes the registration's with cornerSubPix's (the incoming points).
     const Vec2 m = 0.5 * (el[i] + er[i] - d);
-    pl[i] = m;
-    pr[i] = m + d;
+    const double w = std::clamp(o.corner_disparity_weight, 0.0, 1.0);
+    const Vec2 dm = w * (pr[i] - pl[i]) + (1.0 - w) * d;
+    pl[i] = m - 0.5 * (dm - d);
+    pr[i] = pl[i] + dm;
     out.applied[i] = true;
   }
   return out;

@@ -4,8 +4,9 @@
 // the intersection of its long straight edges (corner_edge_refinement.h); the disparity is then
 // measured by registering CamL's neighbourhood of the MF into CamR (translation LK, one level),
 // and both views take the mean of the two per-view estimates carried across by that disparity:
-// the 2D position keeps the edges' accuracy (averaged over the views), the disparity the
-// precision of a whole-patch registration instead of the difference of two independent fits.
+// the 2D position keeps the edges' accuracy (averaged over the views). The disparity they get
+// mixes the registration's with the incoming (cornerSubPix) points' by
+// options.corner_disparity_weight (two estimates with different per-MF biases; setup_options.h).
 
 #include <vector>
 

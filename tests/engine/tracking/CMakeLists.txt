@@ -69,3 +69,8 @@ panelmark_test(test_reference_registration
   SOURCES test_reference_registration.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Fusion of the re-initialized MFs' depth with the set-up's (setup_depth_fusion.h).
+panelmark_test(test_setup_depth_fusion
+  SOURCES test_setup_depth_fusion.cpp
+  LIBS pm_engine
+  LABELS engine tracking)

@@ -543,11 +543,45 @@ TEST(StereoCornerRefinement, KeepsThePointsWhenOffOrWhenTheRegistrationDisagrees
   EXPECT_EQ(ur[0], Vec2(30.3, 32.0));
 }
 
-// Set-up and re-initialization settings of the panel type; off by default (docs: it improves
-// the door's 2D error but not the depth of every disturbed scenario).
-TEST(StereoCornerRefinement, IsSetFromThePanelTypeJsonAndOffByDefault) {
-  EXPECT_FALSE(SetupOptions{}.stereo_corner.enabled);
-  EXPECT_FALSE(ReinitializationOptions{}.stereo_corner.enabled);
+// The disparity given to both views mixes cornerSubPix's (the incoming points') and the
+// registration's by corner_disparity_weight; the MF's midpoint between the views does not move
+// with the weight (only the disparity is mixed). Synthetic bevel, true disparity 2.5 px, input
+// points with a 2.2 px disparity (a 0.3 px cornerSubPix disparity error).
+TEST(StereoCornerRefinement, MixesTheCornerAndRegisteredDisparitiesByTheWeight) {
+  std::mt19937 rng(5);
+  const cv::Mat left = renderShape(bevel, Vec2(32.3, 31.6), 0.0, rng);
+  const cv::Mat right = renderShape(bevel, Vec2(29.8, 31.6), 0.0, rng);
+  auto run = [&](double w) {
+    StereoCornerOptions o;
+    o.corner_disparity_weight = w;
+    std::vector<Vec2> pl = {Vec2(32.8, 32.0)}, pr = {Vec2(30.6, 32.0)};
+    EXPECT_TRUE(refineStereoCorners(left, right, pl, pr, {true}, o).applied[0]) << "weight " << w;
+    return std::pair{pl[0], pr[0]};
+  };
+  const auto [l0, r0] = run(0.0);
+  const auto [l1, r1] = run(1.0);
+  const auto [lh, rh] = run(0.5);
+  EXPECT_NEAR(l0.x() - r0.x(), 2.5, 0.05);                 // the registration's
+  EXPECT_NEAR(l1.x() - r1.x(), 2.2, 1e-9);                 // cornerSubPix's, exactly
+  EXPECT_NEAR(lh.x() - rh.x(), 0.5 * ((l0.x() - r0.x()) + 2.2), 1e-9);  // the mean
+  EXPECT_LE(((l1 + r1) - (l0 + r0)).norm(), 1e-9);
+  EXPECT_LE(((lh + rh) - (l0 + r0)).norm(), 1e-9);
+}
+
+// Set-up and re-initialization settings of the panel type; on by default (docs/estimator.md).
+TEST(StereoCornerRefinement, IsOnByDefaultAndSetFromThePanelTypeJson) {
+  EXPECT_TRUE(SetupOptions{}.stereo_corner.enabled);
+  EXPECT_TRUE(ReinitializationOptions{}.stereo_corner.enabled);
+  EXPECT_DOUBLE_EQ(StereoCornerOptions{}.corner_disparity_weight, 0.5);
+  EXPECT_FALSE(ReinitializationOptions{}.setup_depth_fusion);
+  auto off = panelTypeConfigFromJson(R"({"setup": {"stereo_corner": {"enabled": false, "corner_disparity_weight": 0.25}},
+                                         "reinitialization": {"stereo_corner": {"enabled": false},
+                                                              "setup_depth_fusion": true}})");
+  ASSERT_TRUE(off.ok()) << off.message();
+  EXPECT_FALSE(off->setup.stereo_corner.enabled);
+  EXPECT_DOUBLE_EQ(off->setup.stereo_corner.corner_disparity_weight, 0.25);
+  EXPECT_FALSE(off->reinitialization.stereo_corner.enabled);
+  EXPECT_TRUE(off->reinitialization.setup_depth_fusion);
   auto c = panelTypeConfigFromJson(R"({"setup": {"stereo_corner": {"enabled": true, "lk_window_px": 11,
                                          "edges": {"arm_length_px": 40}}},
                                        "reinitialization": {"stereo_corner": {"enabled": true}}})");

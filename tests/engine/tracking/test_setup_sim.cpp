@@ -49,7 +49,16 @@ bool simAvailable() {
 }
 
 
-Expected<InitializationData> setupFrom(const Dataset& ds) { return test::setupFromDataset(ds); }
+// PANELMARK_NO_STEREO_CORNERS=1 (diagnostics): set-up and re-initialization without the
+// stereo-consistent corners (StereoCornerOptions, on by default): the previous default.
+bool stereoCornersRequested() { return std::getenv("PANELMARK_NO_STEREO_CORNERS") == nullptr; }
+Expected<InitializationData> setupFrom(const Dataset& ds) {
+  SetupOptions o;
+  o.stereo_corner.enabled = stereoCornersRequested();
+  auto r = test::setupReportFromDataset(ds, o);
+  if (!r) return r.error();
+  return r->data;
+}
 
 class SimAcceptance : public ::testing::Test {
  protected:
@@ -145,13 +154,13 @@ TEST_F(SimAcceptance, SetupCommandWritesThePanelTypeAndRejectsBadInput) {
 }
 
 // Tolerances of the simulator re-init check (issue 5: MF 2D error <= 0.6 px RMS over the arrival
-// grid). Re-initialization ends with the set-up's own corner refinement, whose bias on the
-// simulator's bevelled corners (~0.5 px, docs/simulator.md) is inherited: at theta_Y = 0, dz = 0
-// (no motion at all) the re-init error IS the set-up's. So each view is held to 0.6 px RMS or,
-// where the set-up itself is worse than 0.5 px against truth, to the set-up's own error plus
-// 0.15 px (what a registration may add: the ZNCC match is refined to the current image's corner).
-// Before refinement the registration must bring every MF within the refinement's reach (its
-// 9x9 window: 4.5 px) and within 2 px RMS.
+// grid). Re-initialization ends with the set-up's corner refinement (cornerSubPix, then the
+// stereo-consistent corners, on by default), so at theta_Y = 0, dz = 0 (no motion at all) the
+// re-init error IS the set-up's. The grid is held to the issue's 0.6 px flat (before the stereo
+// corners cornerSubPix's ~0.5 px bias on the bevelled corners took it to 0.66 px, and the bar was
+// the set-up's error plus 0.15 px). The occluded case keeps that allowance (kReinitOverSetupPx):
+// its predicted MFs carry the set-up's 3D error. Before refinement the registration must bring
+// every MF within the refinement's reach (its 9x9 window: 4.5 px) and within 2 px RMS.
 constexpr double kReinitAcceptancePx = 0.6;
 constexpr double kReinitOverSetupPx = 0.15;
 constexpr double kRegistrationRmsPx = 2.0;
@@ -205,6 +214,9 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
   // PANELMARK_REINIT_EDGES=1: the re-initialization's corner refinement with the (off by
   // default) edge-intersection correction, to see the registration without cornerSubPix's bias.
   if (std::getenv("PANELMARK_REINIT_EDGES")) opt.refinement.edge_intersection.enabled = true;
+  opt.stereo_corner.enabled = stereoCornersRequested();
+  // PANELMARK_REINIT_FUSION=1: with the set-up depth fusion (setup_depth_fusion.h, off by default).
+  if (std::getenv("PANELMARK_REINIT_FUSION")) opt.setup_depth_fusion = true;
   auto re = reinitialize(init, ds.sspme, *l, *r, opt);
   ASSERT_TRUE(re.ok()) << name << ": " << re.message();
   const auto& tf = a.truth->frames[k];
@@ -237,10 +249,10 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
       std::printf("   event %s %s MF %d %s\n", e.kind.c_str(), viewName(e.view), e.mf, e.detail.c_str());
   }
   *worst = std::max({*worst, el.rms, er.rms});
-  const double tl = std::max(kReinitAcceptancePx, a.setup_left.rms + kReinitOverSetupPx);
-  const double tr = std::max(kReinitAcceptancePx, a.setup_right.rms + kReinitOverSetupPx);
-  EXPECT_LE(el.rms, tl) << name << " CamL vs truth";
-  EXPECT_LE(er.rms, tr) << name << " CamR vs truth";
+  // Issue 5's bar, flat: the stereo-consistent corners (on by default) bring set-up and
+  // re-initialization to ~0.2-0.35 px RMS, so the set-up no longer needs an allowance.
+  EXPECT_LE(el.rms, kReinitAcceptancePx) << name << " CamL vs truth";
+  EXPECT_LE(er.rms, kReinitAcceptancePx) << name << " CamR vs truth";
   EXPECT_LE(gl.rms, kRegistrationRmsPx) << name << " CamL registration";
   EXPECT_LE(gr.rms, kRegistrationRmsPx) << name << " CamR registration";
   EXPECT_LE(gl.max, opt.refinement.window_px / 2.0) << name << " CamL registration";
