@@ -177,7 +177,13 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                        disk_left);
   std::vector<Vec2> mfl = left.points, mfr = stereo->right;
   std::vector<bool> both(mfl.size());
-  for (size_t i = 0; i < both.size(); ++i) both[i] = left.refined[i] && stereo->refined[i];
+  // Corner MFs only: a hole centre or a silhouette vertex is already a fitted model's point.
+  for (size_t i = 0; i < both.size(); ++i) {
+    const bool hole = i < left.hole.size() && left.hole[i].status == HoleCentreStatus::Refined;
+    const bool silhouette = (i < sil_left.size() && sil_left[i].status == SilhouetteCornerStatus::Refined) ||
+                            (i < sil_right.size() && sil_right[i].status == SilhouetteCornerStatus::Refined);
+    both[i] = left.refined[i] && stereo->refined[i] && !hole && !silhouette;
+  }
   refineStereoCorners(*il, *ir, mfl, mfr, both, o.stereo_corner, &rep.events);
   // 5.4.3.1: Sampson, twice; triangulation.
   auto corrected = correctAndTriangulate(rig, mfl, mfr, o.sampson_iterations);
