@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/tracking/tracking_options_json.h"
+
 namespace pm {
 
 void to_json(nlohmann::json& j, const View& v) { j = viewName(v); }
@@ -134,6 +136,8 @@ Expected<PanelTypeConfig> panelTypeConfigFromJson(const std::string& text, const
     if (j.contains("tracking")) {
       if (!j["tracking"].is_object()) return makeError(source + ": 'tracking' must be an object");
       c.tracking_json = j["tracking"].dump();
+      // Checked now, so that a wrong tracking key fails the set-up, not the first run.
+      if (auto t = trackingOptionsFromJson(c.tracking_json, source + ": tracking"); !t) return makeError(t.message());
     }
   } catch (const nlohmann::json::exception& e) {
     return makeError(source + ": " + e.what());

@@ -312,6 +312,13 @@ TEST(PanelTypeConfig, OverridesGivenKeysAndRejectsUnknownOnes) {
   EXPECT_NE(bad.message().find("door.json"), std::string::npos);
   EXPECT_NE(bad.message().find("setup.stereo_lk.residual"), std::string::npos) << bad.message();
   EXPECT_FALSE(panelTypeConfigFromJson(R"({"detection": {"arrival_camera": "top"}})").ok());
+  // The tracking block is checked at parse time too (a typo must fail the set-up, not a run).
+  auto bad_tracking = panelTypeConfigFromJson(R"({"tracking": {"lk": {"residual": 1}}})", "door.json");
+  ASSERT_FALSE(bad_tracking.ok());
+  EXPECT_NE(bad_tracking.message().find("door.json"), std::string::npos) << bad_tracking.message();
+  EXPECT_NE(bad_tracking.message().find("lk.residual"), std::string::npos) << bad_tracking.message();
+  auto good_tracking = panelTypeConfigFromJson(R"({"tracking": {"lk": {"residual_gate": 300}}})");
+  ASSERT_TRUE(good_tracking.ok()) << good_tracking.message();
 }
 
 TEST(DetectorComparison, ShiTomasiFindsTheMfCornersAndOcclusionsAreNotCounted) {
