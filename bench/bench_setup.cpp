@@ -72,19 +72,18 @@ void BM_Reinitialization(benchmark::State& st) {
 }
 BENCHMARK(BM_Reinitialization)->Arg(2)->Arg(7)->Arg(8)->Arg(6)->Arg(5)->Arg(3)->Arg(4)->Arg(1)->Arg(0)->ArgName("variant")->Unit(benchmark::kMillisecond);
 
-// variant 0: the default; 1: without the stereo-consistent corners (the previous default).
 void BM_Setup(benchmark::State& st) {
   auto& s = state();
   const auto f = s.scene.render(pm::test::SetupScene::initPose());
   const pm::SetupInput in{"door", f.left, f.right, s.bg_left, s.bg_right, s.init.mf_left};
-  // edge_run 0: without the silhouette edge runs (silhouette_edge_run.h); 2: the default without
-  // the stereo-consistent corners (StereoCornerOptions; the previous default).
+  // variant 0: without the silhouette edge runs (silhouette_edge_run.h); 1: the default; 2: the
+  // default without the stereo-consistent corners (StereoCornerOptions; the previous default).
   pm::SetupOptions o;
   o.silhouette_run.enabled = st.range(0) != 0;
   if (st.range(0) == 2) o.stereo_corner.enabled = false;
   for (auto _ : st) benchmark::DoNotOptimize(pm::runSetup(in, s.scene.rig(), o));
 }
-BENCHMARK(BM_Setup)->Arg(0)->Arg(1)->Arg(2)->ArgName("edge_run")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Setup)->Arg(0)->Arg(1)->Arg(2)->ArgName("variant")->Unit(benchmark::kMillisecond);
 
 // Set-up of the simulator's fender (one frame of fender-people rendered by build/bin/panelmark,
 // run from the repository root): 0 without, 1 with the silhouette edge runs
