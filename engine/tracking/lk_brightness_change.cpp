@@ -5,6 +5,8 @@
 
 #include <Eigen/Dense>
 
+#include "engine/tracking/bilinear_grid.h"
+
 namespace pm {
 namespace {
 
@@ -33,20 +35,9 @@ class WindowSampler {
   }
   void at(const Vec2& p) {
     const double x = p.x() - half_ - margin_, y = p.y() - half_ - margin_;
-    const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-    if (x0 < 0 || y0 < 0 || x0 + m_ >= c_.cols || y0 + m_ >= c_.rows) {  // near the border: clamped
-      for (int j = 0; j < m_; ++j)
-        for (int i = 0; i < m_; ++i) s_[size_t(j * m_ + i)] = sample(c_, x + i, y + j);
-      return;
-    }
-    const double ax = x - x0, ay = y - y0;
-    const double w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
-    for (int j = 0; j < m_; ++j) {
-      const uchar* r0 = c_.ptr<uchar>(y0 + j) + x0;
-      const uchar* r1 = c_.ptr<uchar>(y0 + j + 1) + x0;
-      double* out = &s_[size_t(j * m_)];
-      for (int i = 0; i < m_; ++i) out[i] = w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
-    }
+    if (sampleBilinearGrid(c_, x, y, m_, s_.data())) return;
+    for (int j = 0; j < m_; ++j)  // near the border: clamped
+      for (int i = 0; i < m_; ++i) s_[size_t(j * m_ + i)] = sample(c_, x + i, y + j);
   }
   // Window pixel (i, j), 0 <= i, j < 2 half + 1, and its gradient (margin 1 only).
   double v(int i, int j) const { return s_[idx(i, j)]; }

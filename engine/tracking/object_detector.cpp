@@ -68,8 +68,8 @@ Expected<ObjectDetector> ObjectDetector::create(const InitializationData& init,
     }
     if (arrival_templates) {
       // The arrival rule's per-MF ZNCC level at this sensor's noise (arrival_reference_noise_grey).
-      c.noise_sigma = estimateNoiseSigma(c.init_frame(c.mf_roi));
-      const double s2n = c.noise_sigma * c.noise_sigma, s2r = std::pow(options.arrival_reference_noise_grey, 2);
+      const double noise = estimateNoiseSigma(c.init_frame(c.mf_roi));  // grey levels
+      const double s2n = noise * noise, s2r = std::pow(options.arrival_reference_noise_grey, 2);
       for (int i = 0; i < n; ++i) {
         cv::Scalar mean, sd;
         cv::meanStdDev(c.init_frame(c.patch_rects[i]), mean, sd);

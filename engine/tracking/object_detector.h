@@ -95,7 +95,6 @@ class ObjectDetector {
     std::vector<cv::Rect> half_rects;   // the patch rects at half resolution (arrival rule)
     std::vector<ZnccTemplate> full_templates, half_templates;  // init_frame / init_half there
     std::vector<double> arrival_min_zncc;  // per MF, noise-scaled (arrival_reference_noise_grey)
-    double noise_sigma = 0.0;              // grey levels, estimated on the init frame's MF region
   };
   CameraModel cams_[2];
   std::vector<Vec2> init_mfs_[2];  // the MFs' init positions per view (arrival rule)

@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 
+#include "engine/tracking/bilinear_grid.h"
+
 namespace pm {
 namespace {
 
@@ -79,18 +81,7 @@ ReferenceMatch registerToReference(const cv::Mat& reference, const Vec2& referen
   // The current window with a one-pixel rim (for central differences) at `c`: every pixel has
   // the same sub-pixel fraction, so the bilinear weights are shared.
   auto window = [&](const Vec2& c) {
-    const double fx0 = c.x() - (h + 1), fy0 = c.y() - (h + 1);
-    const int x0 = int(std::floor(fx0)), y0 = int(std::floor(fy0));
-    if (x0 < 0 || y0 < 0 || x0 + pw >= current.cols || y0 + pw >= current.rows) return false;
-    const double fx = fx0 - x0, fy = fy0 - y0;
-    const double w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-    for (int r = 0; r < pw; ++r) {
-      const uchar* a = current.ptr<uchar>(y0 + r) + x0;
-      const uchar* b = current.ptr<uchar>(y0 + r + 1) + x0;
-      double* dst = &P[size_t(r * pw)];
-      for (int q = 0; q < pw; ++q) dst[q] = w00 * a[q] + w01 * a[q + 1] + w10 * b[q] + w11 * b[q + 1];
-    }
-    return true;
+    return sampleBilinearGrid(current, c.x() - (h + 1), c.y() - (h + 1), pw, P.data());
   };
   auto at = [&](int x, int y) { return P[size_t((y + h + 1) * pw + x + h + 1)]; };
   Vec2 c = start;
