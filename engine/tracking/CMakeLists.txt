@@ -5,6 +5,7 @@ target_sources(pm_engine PRIVATE
   corner_edge_refinement.cpp
   stereo_corner_refinement.cpp
   setup_depth_fusion.cpp
+  start_model_fusion.cpp
   corner_model_fit.cpp
   hole_centre_refinement.cpp
   noise_estimate.cpp

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
@@ -9,6 +10,7 @@
 #include "engine/tracking/coarse_supervisor.h"
 #include "engine/tracking/motion_estimator.h"
 #include "engine/tracking/reference_registration.h"
+#include "engine/tracking/start_model_fusion.h"
 #include "engine/tracking/stereo_measurement.h"
 
 namespace pm {
@@ -110,8 +112,51 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
           (start.predicted_right.size() == n && start.predicted_right[i]))
         set.measured[i] = false;
     const TopologyBuffers tl = buildTopologyBuffers(m.mf_left), tr = buildTopologyBuffers(m.mf_right);
-    FineOutcome fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, c.last_.events);
+    const MfSet measured_set = set;
+    std::vector<SupervisionEvent> events;
+    FineOutcome fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, events);
+    // FineSupervisionOptions::start_fusion (start_model_fusion.h): on a turned arrival the
+    // set-up cloud's depth errors are lateral errors in the start frame; its verified MFs are
+    // fused into the model and the start frame is supervised again against it. The pose and the
+    // fused points are refined in turn (each fusion from the set-up cloud, with the latest pose).
+    const FineSupervisionOptions& fo = options.fine;
+    const StereoPointNoise setup_noise{fo.start_fusion_setup_view_sigma_px, fo.start_fusion_setup_disparity_sigma_px};
+    const StereoPointNoise start_noise{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
+    std::optional<StartModelFusion> fusion;
+    for (int pass = 0; fo.start_fusion && pass < fo.start_fusion_passes && fine.reference_to_current; ++pass) {
+      StartModelFusion f = fuseStartIntoModel(rig, start.setup_cloud, measured_set.mf_3d, measured_set.measured,
+                                              *fine.reference_to_current, setup_noise, start_noise, fo.start_fusion_chi2);
+      if (f.fusedCount() == 0) break;
+      auto fused_ref = makeFineReference(f.model, c.reference_.image_left, c.reference_.image_right,
+                                         start.setup_mf_left, start.setup_mf_right);
+      if (!fused_ref) break;
+      c.reference_ = std::move(*fused_ref);
+      fusion = std::move(f);
+      set = measured_set;
+      events.clear();
+      fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, events);
+    }
+    if (fusion)
+      for (size_t i = 0; i < n; ++i)
+        if (fusion->fused[i]) {
+          char detail[112];
+          std::snprintf(detail, sizeof detail, "set-up point predicted %.2f px off here, chi2 %.2f with the start frame's",
+                        fusion->setup_image_sigma_px[i], fusion->chi2[i]);
+          events.push_back({"fine_model_fused", View::Left, int(i), detail});
+          events.push_back({"fine_model_fused", View::Right, int(i), detail});
+        }
+    c.last_.events.insert(c.last_.events.end(), events.begin(), events.end());
     c.last_.fine_path = fine.path;
+    // A fused MF's set-up window was seen from that other viewpoint too (bevel faces foreshortened
+    // and lit differently): its reference window is the start frame's, at the supervised start
+    // position (ReferenceRegistrationOptions::start_appearance).
+    if (options.reference.start_appearance && fusion) {
+      c.start_image_[0] = *left;
+      c.start_image_[1] = *right;
+      c.start_mf_[0] = set.mf_left;
+      c.start_mf_[1] = set.mf_right;
+      c.start_appearance_ = fusion->fused;
+    }
   }
   c.last_.mf_left = set.mf_left;
   c.last_.mf_right = set.mf_right;
@@ -136,10 +181,15 @@ void TrackingController::correctAgainstReference(const cv::Mat& left, const cv::
   for (int v = 0; v < 2; ++v) {
     const std::vector<Vec2>& ref_mf = v == 0 ? reference_.mf_left : reference_.mf_right;
     const cv::Mat& ref_img = v == 0 ? reference_.image_left : reference_.image_right;
-    const Eigen::Matrix2d A = patternAffine(ref_mf, v == 0 ? last_.mf_left : last_.mf_right);
+    const std::vector<Vec2>& previous = v == 0 ? last_.mf_left : last_.mf_right;
+    const Eigen::Matrix2d A = patternAffine(ref_mf, previous);
+    const Eigen::Matrix2d A_start = start_appearance_.empty() ? A : patternAffine(start_mf_[v], previous);
     const CoarseViewOutcome& view = coarse.view[v];
-    for (size_t i = 0; i < view.positions.size() && i < ref_mf.size(); ++i)
-      match[v].push_back(registerToReference(ref_img, ref_mf[i], v == 0 ? left : right, view.positions[i], A, o));
+    for (size_t i = 0; i < view.positions.size() && i < ref_mf.size(); ++i) {
+      const bool from_start = i < start_appearance_.size() && start_appearance_[i];
+      match[v].push_back(registerToReference(from_start ? start_image_[v] : ref_img, from_start ? start_mf_[v][i] : ref_mf[i],
+                                             v == 0 ? left : right, view.positions[i], from_start ? A_start : A, o));
+    }
   }
   for (int v = 0; v < 2; ++v) {
     CoarseViewOutcome& view = coarse.view[v];

@@ -79,6 +79,11 @@ class TrackingController {
   TopologyBuffers topology_[2];
   TrackedFrame last_;
   Points3 start_cloud_;  // the first frame's MFs: TrackedFrame::pose is relative to it
+  // MFs whose reference window is the start frame's (ReferenceRegistrationOptions::start_appearance):
+  // the start frames and the supervised start MFs per view.
+  std::vector<bool> start_appearance_;
+  cv::Mat start_image_[2];
+  std::vector<Vec2> start_mf_[2];
 };
 
 }  // namespace pm

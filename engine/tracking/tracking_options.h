@@ -107,6 +107,31 @@ struct FineSupervisionOptions {
   // Our addition (image_space_fit only): when no 3 MFs agree with the fit of all MFs, the
   // consensus of all MF triples (fine_supervisor.cpp) picks the rigid pose most MFs agree with.
   bool consensus_fit = true;
+  // Our addition (setup_reference only; start_model_fusion.h): the set-up cloud's depth errors
+  // (~4 mm RMS, up to 7 mm) are invisible from the set-up's viewpoint but lateral on a panel that
+  // arrives turned: door-rotated is 25 deg from the set-up pose, and with every MF re-projected
+  // onto the set-up model (reproject_all) seed 1 tracked at 0.92 / 1.89 px (2D RMSE / max)
+  // against plain LK's 0.26 / 0.79. Each start MF measured in both views is fused with its set-up
+  // point (information-weighted, then the pose refitted; start_fusion_passes rounds) where the
+  // set-up point, moved into the start frame, is predicted to err more in the images than the
+  // start frame measures (start_fusion_start_view_sigma_px), and where the two estimates agree
+  // (chi-square <= start_fusion_chi2). At the set-up's viewpoint (every scenario but a turned
+  // arrival: predicted 0.26 px < 0.38) the model stays the set-up's, bit for bit.
+  bool start_fusion = true;
+  int start_fusion_passes = 3;
+  // Noise of the two estimates per view and of their disparity (px), measured against truth on
+  // the door, seeds 1-3 and 4-5 of issue 5's scenarios (270 set-up MF views, 240 visible start
+  // MF views, `panelmark track --no-supervision`): set-up 0.27 per view, 0.195 disparity (Z 3.7
+  // mm RMS); start frame (re-initialization) 0.38 and 0.36 (Z 6.7 mm). The per-view errors are
+  // mostly common to both views (the disparity errs less than sqrt 2 x one view).
+  double start_fusion_setup_view_sigma_px = 0.27;
+  double start_fusion_setup_disparity_sigma_px = 0.2;
+  double start_fusion_start_view_sigma_px = 0.38;
+  double start_fusion_start_disparity_sigma_px = 0.36;
+  // Chi-square, 3 degrees of freedom, 0.1 % false-alarm rate (the level of the brightness
+  // check): a re-initialization disturbed by an occluder (door-robot seed 3 MF 3: 41 mm of
+  // depth, chi2 58) keeps its set-up point.
+  double start_fusion_chi2 = 16.27;
 };
 
 // Variance-normalized correlation with block-truncation masks, thesis 5.4.2.2 (Fig. 5.9).
@@ -148,6 +173,14 @@ struct ReferenceRegistrationOptions {
   // door-robot 0.19, door-light 0.29 px; door-all seed 2 0.62 px (lighting and a 5 deg turn).
   double lk_step_sigma_px = 0.2;
   double match_sigma_px = 0.3;
+  // Our addition: an MF fused into the model from the start frame (FineSupervisionOptions::
+  // start_fusion, i.e. seen there from another viewpoint than at set-up) is registered against
+  // its start-frame window instead of the set-up's. On a turned panel the bevelled corners'
+  // faces are foreshortened and lit differently, which no 2D warp of the set-up window undoes:
+  // door-rotated seed 1, against truth, the set-up window's matches sat 0.5-1.6 px off per MF
+  // (the same in both views, so the both-views rule passes them; spread 0.1 px), the start
+  // window's within 0.4 px.
+  bool start_appearance = true;
 };
 
 struct TrackingOptions {

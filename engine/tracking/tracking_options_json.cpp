@@ -88,7 +88,14 @@ Fields<FineSupervisionOptions> fineFields() {
       .add("image_drift_px", &FineSupervisionOptions::image_drift_px)
       .add("fit_measured_only", &FineSupervisionOptions::fit_measured_only)
       .add("setup_reference", &FineSupervisionOptions::setup_reference)
-      .add("consensus_fit", &FineSupervisionOptions::consensus_fit);
+      .add("consensus_fit", &FineSupervisionOptions::consensus_fit)
+      .add("start_fusion", &FineSupervisionOptions::start_fusion)
+      .add("start_fusion_passes", &FineSupervisionOptions::start_fusion_passes)
+      .add("start_fusion_setup_view_sigma_px", &FineSupervisionOptions::start_fusion_setup_view_sigma_px)
+      .add("start_fusion_setup_disparity_sigma_px", &FineSupervisionOptions::start_fusion_setup_disparity_sigma_px)
+      .add("start_fusion_start_view_sigma_px", &FineSupervisionOptions::start_fusion_start_view_sigma_px)
+      .add("start_fusion_start_disparity_sigma_px", &FineSupervisionOptions::start_fusion_start_disparity_sigma_px)
+      .add("start_fusion_chi2", &FineSupervisionOptions::start_fusion_chi2);
   return f;
 }
 Fields<VncOptions> vncFields() {
@@ -108,7 +115,8 @@ Fields<ReferenceRegistrationOptions> referenceFields() {
       .add("max_shift_px", &ReferenceRegistrationOptions::max_shift_px)
       .add("event_min_shift_px", &ReferenceRegistrationOptions::event_min_shift_px)
       .add("lk_step_sigma_px", &ReferenceRegistrationOptions::lk_step_sigma_px)
-      .add("match_sigma_px", &ReferenceRegistrationOptions::match_sigma_px);
+      .add("match_sigma_px", &ReferenceRegistrationOptions::match_sigma_px)
+      .add("start_appearance", &ReferenceRegistrationOptions::start_appearance);
   return f;
 }
 

@@ -74,3 +74,8 @@ panelmark_test(test_setup_depth_fusion
   SOURCES test_setup_depth_fusion.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# The fine-supervision model fused from the set-up cloud and the start frame (start_model_fusion.h).
+panelmark_test(test_start_model_fusion
+  SOURCES test_start_model_fusion.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
