@@ -104,17 +104,16 @@ std::string helpText(const Command& cmd, const std::string& path) {
     }
     s << "\nRun '" << path << " <command> --help' for a command's options.\n";
   }
-  if (!cmd.options.empty()) {
-    s << "\nOptions:\n";
-    for (const auto& o : cmd.options) {
-      std::string n = "  --" + o.name + (o.value_name.empty() ? "" : " " + o.value_name);
-      n.resize(std::max<size_t>(n.size() + 2, 30), ' ');
-      s << n << o.help;
-      if (o.required) s << " (required)";
-      if (!o.default_value.empty()) s << " [default: " << o.default_value << "]";
-      if (o.repeated) s << " (repeatable)";
-      s << "\n";
-    }
+  // Every command has at least --help, so every help text has the same "Options:" block.
+  s << "\nOptions:\n";
+  for (const auto& o : cmd.options) {
+    std::string n = "  --" + o.name + (o.value_name.empty() ? "" : " " + o.value_name);
+    n.resize(std::max<size_t>(n.size() + 2, 30), ' ');
+    s << n << o.help;
+    if (o.required) s << " (required)";
+    if (!o.default_value.empty()) s << " [default: " << o.default_value << "]";
+    if (o.repeated) s << " (repeatable)";
+    s << "\n";
   }
   s << "  --help                      show this help\n";
   return s.str();

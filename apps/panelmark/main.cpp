@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   root.name = "panelmark";
   root.summary =
       "Panelmark: stereo tracking of car body panels and robotic marking of their defects.";
-  root.details = "Global options:\n  --version                   print the version and exit";
+  // Handled above (only as the sole argument); listed so that --help shows it with --help.
+  root.options = {{"version", "", "print the version and exit"}};
   root.subcommands = allCommands();
   if (args.size() == 1) {
     std::cerr << helpText(root, "panelmark");

@@ -2,17 +2,18 @@
 
 namespace pm::cli {
 
+// In the order of a station's work (and of README.md's command reference), as `--help` lists them.
 std::vector<Command> allCommands() {
   return {
-      makeRigCommand(),
-      makeDemoCommand(),
       makeSimCommand(),
       makeDbCommand(),
+      makeCalibrateCommand(),
+      makeSetupCommand(),
       makeTrackCommand(),
       makeEvalCommand(),
-      makeSetupCommand(),
       makeDetectorsCommand(),
-      makeCalibrateCommand(),
+      makeRigCommand(),
+      makeDemoCommand(),
   };
 }
 

@@ -83,8 +83,8 @@ Command makeEvalCommand() {
       .options = {{"dataset", "DIR", "dataset folder with truth/", false, true},
                   {"result", "FILE", "tracking result (panelmark track --json)", false, true},
                   {"json", "FILE", "write the scores as JSON (docs/formats.md)"}},
-      .details = "Errors: MF 2D per view (visible/hidden), MF 3D RMSE per axis, inter-frame "
-                 "translation of the panel (at the true MF centroid), rotation, Table 5.1 transfer "
+      .details = "Errors: MF 2D per view (visible/hidden), MF 3D RMSE per axis, inter-frame\n"
+                 "translation of the panel (at the true MF centroid), rotation, Table 5.1 transfer\n"
                  "errors. All max absolute error and RMSE per axis.",
       .run = runEval};
 }

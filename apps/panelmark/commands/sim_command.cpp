@@ -77,8 +77,19 @@ int runSim(const Args& a) {
 }  // namespace
 
 Command makeSimCommand() {
-  std::string keys;
-  for (const auto& k : sim::settingKeys()) keys += (keys.empty() ? "" : ", ") + k;
+  // The --set keys as a paragraph wrapped like the other help texts (at most ~95 columns).
+  std::string keys = "Keys for --set:", line_so_far = keys;
+  const auto all_keys = sim::settingKeys();
+  for (size_t i = 0; i < all_keys.size(); ++i) {
+    const std::string word = all_keys[i] + (i + 1 < all_keys.size() ? "," : ".");
+    if (line_so_far.size() + 1 + word.size() > 95) {
+      keys += "\n" + word;
+      line_so_far = word;
+    } else {
+      keys += " " + word;
+      line_so_far += " " + word;
+    }
+  }
   return Command{
       .name = "sim",
       .summary = "Render a simulated station scenario (or calibration session) into a dataset folder.",
@@ -90,7 +101,7 @@ Command makeSimCommand() {
                   {"fps", "F", "frame rate, 0.5 .. 30 Hz [default: the scenario's]"},
                   {"set", "KEY=VALUE", "override one scenario parameter", true},
                   {"quiet", "", "no progress on stderr"}},
-      .details = "Keys for --set: " + keys + ".\nSee docs/simulator.md for their meaning and ranges.",
+      .details = keys + "\nSee docs/simulator.md for their meaning and ranges.",
       .run = runSim};
 }
 
