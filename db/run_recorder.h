@@ -28,7 +28,7 @@ struct RecorderOptions {
   size_t max_queued_frames = 100000;  // add() waits beyond this (memory bound, ~1 h at 30 Hz)
   // Called on the writer thread after each successful commit with the frame indices committed.
   std::function<void(const std::vector<int64_t>& committed)> on_commit;
-  StoreOptions store;
+  StoreOptions store;  // of the recorder's own connection (busy timeout, user)
 };
 
 class RunRecorder {

@@ -30,10 +30,12 @@ struct CornerDetectionOptions {
   // scales with the imaged square (40 % of the smallest square side seen, clamped), so the
   // window spans as much of the edges as possible without reaching the neighbouring corners.
   int min_half_window = 3;
-  int max_half_window = 11;
-  double half_window_fraction_of_square = 0.4;
+  int max_half_window = 11;   // the stereo_calib sample's fixed cv::Size(11, 11)
+  double half_window_fraction_of_square = 0.4;  // of the smallest imaged square side, px
+  // cv::cornerSubPix termination (not in the thesis, not tuned): this many iterations or a step
+  // below epsilon_px (the stereo_calib sample: 30, 0.01 px).
   int max_iterations = 100;
-  double epsilon_px = 1e-4;
+  double epsilon_px = 1e-4;  // px: a corner step below this ends cornerSubPix
   bool try_upscaled = true;  // retry at 2x when the board is not found (small boards)
 };
 

@@ -23,11 +23,13 @@ struct IntrinsicsOptions {
   // Zhang needs >= 3 views for K alone; with 5 distortion terms fewer than 5 well-spread
   // views leave k2/k3 unconstrained, so we refuse fewer.
   int min_views = 5;
-  DistortionModel model = DistortionModel::Radial3Tangential;
+  DistortionModel model = DistortionModel::Radial3Tangential;  // `calibrate --rational`: Rational
   bool zero_skew = true;   // OpenCV always estimates zero skew
-  ViewRejectionOptions rejection;
+  ViewRejectionOptions rejection;  // outlier views by their RMS residual (reported, not silent)
+  // cv::calibrateCamera termination (not in the thesis, not tuned): this many Levenberg-
+  // Marquardt iterations or a relative change below epsilon (OpenCV's default: 30, DBL_EPSILON).
   int max_iterations = 200;
-  double epsilon = 1e-12;
+  double epsilon = 1e-12;  // relative change that ends the iterations
 };
 
 struct ViewResidual {

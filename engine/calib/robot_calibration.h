@@ -33,7 +33,7 @@ struct RobotCalibrationOptions {
   // Triangulated depth is ~7x noisier than the lateral position at 3 m; the image residuals
   // weigh each direction by what the cameras actually measure.
   bool refine_reprojection = true;
-  int max_refine_iterations = 30;
+  int max_refine_iterations = 30;  // LM bound of that refinement; it stops once a step gains < 1e-12
 };
 
 struct RobotPoseObservation {

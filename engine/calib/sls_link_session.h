@@ -14,8 +14,8 @@
 namespace pm::calib {
 
 struct SlsLinkSessionOptions {
-  SlsMatchingOptions matching;
-  SlsLinkOptions link;
+  SlsMatchingOptions matching;  // the SLS pair's MF detection and matching (sls_mf_matching.h)
+  SlsLinkOptions link;          // Arun / three-point link of the two clouds (sls_link.h)
 };
 
 struct SlsLinkReport {

@@ -17,8 +17,11 @@ struct StereoCalibrationOptions {
   bool refine_intrinsics = true;    // false: cv::CALIB_FIX_INTRINSIC in the joint stage
   ViewRejectionOptions rejection;   // the same robust rule on the per-pair stereo RMS
   int min_pairs = 5;                // as IntrinsicsOptions::min_views
+  // cv::stereoCalibrate termination (not in the thesis, not tuned): this many Levenberg-Marquardt
+  // iterations or a relative change below epsilon (OpenCV's default 30, 1e-6; its stereo_calib
+  // sample, which the real-data test compares with, 100, 1e-5).
   int max_iterations = 300;
-  double epsilon = 1e-12;
+  double epsilon = 1e-12;           // relative change that ends the iterations
 };
 
 struct StereoViewError {

@@ -11,9 +11,9 @@
 namespace pm::calib {
 
 struct ViewRejectionOptions {
-  bool enabled = true;
+  bool enabled = true;              // false = keep every view (`calibrate ... --no-reject`)
   double max_robust_z = 3.5;        // Iglewicz & Hoaglin's outlier cut for modified z-scores
-  double min_ratio_to_median = 2.0;
+  double min_ratio_to_median = 2.0; // a rejected view's RMS is at least this x the median
   double min_rms_px = 0.25;         // good corner localization is well below a quarter pixel
 };
 

@@ -21,14 +21,16 @@ struct WandFrame {
 };
 
 struct WandCalibrationOptions {
+  // Distance between the two LEDs, which fixes the rig's scale (thesis 3.4): `calibrate wand
+  // --led-distance`, or the session's own value with --dataset.
   double led_distance_m = 0.5;
   // Essential-matrix RANSAC threshold. Blob centroids are good to a few tenths of a pixel;
   // 1 px keeps them and drops mislabelled or reflected blobs.
   double ransac_threshold_px = 1.0;
-  double ransac_confidence = 0.999;
+  double ransac_confidence = 0.999;  // of cv::findEssentialMat's RANSAC (OpenCV's default)
   int min_frames = 10;        // 5 points fix E; 10 frames = 20 points, 4x that
-  int max_refine_iterations = 50;
-  WandDetectionOptions detection;
+  int max_refine_iterations = 50;  // bundle adjustment (LM) bound; it stops once no step gains
+  WandDetectionOptions detection;  // the two LED blobs per image (wand_detection.h)
 };
 
 struct WandFrameError {

@@ -26,16 +26,16 @@ struct HoleCentreOptions {
   // a point MF. It also bounds the cost (refineMfs runs at every re-initialization step: the
   // LoG scales below cost ~0.1 ms per MF and view).
   double min_radius_px = 1.0;
-  double max_radius_px = 5.0;
+  double max_radius_px = 5.0;    // a hole as wide as the MF's 9x9 window
   // Scale-normalized Laplacian-of-Gaussian scales that seed the fit (a disk of radius r peaks at
   // sigma = r / sqrt(2)); the fit then takes the radius itself, so three scales suffice.
-  double log_sigma_min_px = 0.8;
-  double log_sigma_max_px = 3.5;
-  int log_scales = 3;
+  double log_sigma_min_px = 0.8;  // peaks for a disk of radius 1.1 px (~ min_radius_px)
+  double log_sigma_max_px = 3.5;  // peaks for radius 4.9 px (~ max_radius_px)
+  int log_scales = 3;             // geometric steps from min to max
   // The disk's edge profile: a Gaussian-blurred step whose blur is fitted within these bounds
   // (simulator: optics 0.7 px plus the pixel's box ~0.3 px; a real lens: up to ~2 px).
   double min_blur_px = 0.3;
-  double max_blur_px = 2.5;
+  double max_blur_px = 2.5;  // upper bound of the fitted edge blur (real lenses ~2 px)
   // Fit patch: the disk plus this many blur widths plus one pixel of background on every side
   // (the erfc edge is flat to 0.1% at 3 sigma).
   double margin_blur_widths = 3.0;

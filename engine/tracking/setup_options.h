@@ -37,20 +37,20 @@ struct CornerEdgeOptions {
   // Final position of each line from a blurred-step model fitted to the intensities of its strip
   // (this half width across: +-3 sigma of the blur plus a pixel, so both plateaus are seen).
   bool step_model = true;
-  double strip_half_px = 3.0;
+  double strip_half_px = 3.0;   // the step model's strip, half width across the line
   // Edgel = local maximum of the Sobel gradient magnitude along its gradient direction, at least
   // this many grey levels per px (4.6x the 0.87 grey/px noise of the normalised Sobel on sigma 2
   // pixel noise) and this fraction of the annulus' strongest gradient (drops weak clutter).
   double min_gradient = 4.0;
-  double min_gradient_ratio = 0.25;
+  double min_gradient_ratio = 0.25;  // an edgel's fraction of the annulus' strongest gradient
   // A line's inliers: within this distance (~4x the 0.1-0.15 px edgel scatter at sigma 2 noise)
   // and with gradient directions within this angle of the line's normal (same polarity).
   double inlier_px = 0.5;
-  double orientation_tol_deg = 20.0;
+  double orientation_tol_deg = 20.0;  // an inlier's gradient direction vs the line's normal
   // A line needs this many inlier edgels spread over this length along it (one pixel each:
   // a 3-px arc of a small hole is not taken for a straight edge).
   int min_edgels = 5;
-  double min_span_px = 4.0;
+  double min_span_px = 4.0;  // the line's inliers must spread over this length
   // Both lines must pass within this distance of the cornerSubPix point: cornerSubPix stays
   // within ~1 px of a true vertex (its worst bias on synthetic wedges and on the door, 0.9 px).
   double max_line_offset_px = 2.0;
@@ -92,6 +92,8 @@ struct CornerEdgeOptions {
 // Levenberg-Marquardt; its corner replaces cornerSubPix only when the fit is consistent with the
 // image noise and stays in the MF's window (corner_model_fit.h).
 struct CornerModelOptions {
+  // On by default at set-up (blurred optics: see min_sigma_px, which keeps sharp corners on
+  // cornerSubPix); off at re-initialization for its cost (ReinitializationOptions::refinement).
   bool enabled = true;
   // Fit only where the blur makes cornerSubPix's bias large: the fit measures the blur, and the
   // model's corner replaces cornerSubPix only when the fitted sigma is at least this. Below it
@@ -115,7 +117,7 @@ struct CornerModelOptions {
   // cornerSubPix lies up to ~3-6 px inside a blurred acute wedge, a click or the blurred tip's
   // corner beyond the vertex; the least-cost converged fit wins.
   double bisector_start_px = 3.0;
-  int max_iterations = 40;
+  int max_iterations = 40;       // Levenberg-Marquardt iterations per start (or converge_px)
   double converge_px = 1e-3;     // stop when the corner moves less than this per step
   // Accepted only when the residual RMS is at most this factor times the image noise (robust
   // estimate on the MFs' ROI, Immerkaer 1996): a wrong model (a bar end, a third region, another
@@ -130,7 +132,7 @@ struct CornerModelOptions {
   double min_contrast_ratio = 4.0;
   // Opening angles outside this range are no wedge (a straight edge at 180 deg, a sliver).
   double min_opening_deg = 25.0;
-  double max_opening_deg = 165.0;
+  double max_opening_deg = 165.0;  // a wider opening is a straight edge, no wedge
   // The fitted blur must stay in the simulator's range 0..3 px plus margin (pixel box, optics).
   double max_sigma_px = 4.5;
   // The model's corner may move at most this far from the cornerSubPix point (inside the fitted
@@ -147,6 +149,8 @@ struct MfRefinementOptions {
   int block_size = 3;           // Shi-Tomasi covariation block (OpenCV default, [21])
   int max_corners = 500;        // upper bound for the ROI's corner list (enough for 6-12 MFs)
   int subpix_half_window = 4;   // cv::cornerSubPix half window: 9x9, the MF window of 4.2.1
+  // cv::cornerSubPix termination (not in the thesis): this many iterations, or a step below
+  // subpix_epsilon.
   int subpix_max_iterations = 40;
   double subpix_epsilon = 0.01;  // px
   CornerModelOptions corner_model;      // after cornerSubPix; our addition (see above)
@@ -183,7 +187,7 @@ struct StereoCornerOptions {
   // differs from the vertex's by up to 0.45 px (8.4 mm deeper), and bias the disparity
   // (measured 0.18 px RMS at 9, 0.19 at 15, 0.21 at 21).
   int lk_window_px = 9;
-  int lk_max_iterations = 50;
+  int lk_max_iterations = 50;  // one pyramid level (no pyramid): iterations to reach lk_epsilon
   double lk_epsilon = 0.001;  // px: the registration is the disparity, converge well below 0.1 px
   // The registered disparity may differ from the per-view corners' by at most this much, else
   // the per-view corners stay (a wrong registration, or a different corner picked in a view):
@@ -207,8 +211,8 @@ struct LkOptions {
   // window (OpenCV's per-pixel mean L1 error times the window area): 350 over 7x7 = 7.1 grey
   // levels per pixel, ~3x the mean |difference| of two sigma-2 noisy views of the same patch.
   double residual_max = 350.0;
-  int max_iterations = 30;
-  double epsilon = 0.01;
+  int max_iterations = 30;      // per level (OpenCV default; not in the thesis)
+  double epsilon = 0.01;        // px, per-level convergence (OpenCV default; not in the thesis)
 };
 
 // Coarse-level validation gate (Fig. 5.3) as used at initialization and re-initialization
@@ -336,7 +340,7 @@ struct DetectionOptions {
   // (door-clean frame 6, 44 px before the init pose); the true pose has the majority, and while
   // an occluder hides more than half of the MFs re-initialization could not use the frame anyway.
   double arrival_min_matched_fraction = 0.5;
-  ArrivalTrajectoryOptions trajectory;
+  ArrivalTrajectoryOptions trajectory;  // the arrival rule's closest-approach prediction (above)
 };
 
 struct ReinitializationOptions {
@@ -360,10 +364,11 @@ struct ReinitializationOptions {
   bool coarse_search = true;
   double search_resolution = 0.25;   // image scale of the search (a 4x reduced pyramid level)
   double search_radius_px = 96.0;    // translation searched around the init position (full res)
-  double search_scale_min = 0.82, search_scale_max = 1.22;  // dz in [-45, 45] cm at 3.1 m: 0.87..1.17
-  int search_scale_steps = 6;
+  double search_scale_min = 0.82;    // image scales searched: dz in [-45, 45] cm at 3.1 m is
+  double search_scale_max = 1.22;    // 0.87..1.17, plus margin
+  int search_scale_steps = 6;        // scales sampled evenly over [min, max] (0.08 apart)
   double search_foreshortening_min = 0.84;  // cos(30 deg) = 0.87, plus margin
-  int search_foreshortening_steps = 3;
+  int search_foreshortening_steps = 3;      // foreshortenings sampled evenly over [min, 1]
   int search_margin_px = 16;         // template = MFs' box grown by this (full res)
   // Occlusion-robust variant of that search (our addition, issue 5; mf_vote_search.h): each MF's
   // own patch votes with its clamped ZNCC map and the summed votes pick the alignment, so a robot
@@ -376,14 +381,16 @@ struct ReinitializationOptions {
   // +-2 of their coarse peak. An MF's ZNCC peak at 0.25 scale is a few px wide, so the lattice
   // still hits its flank; 3 candidates cover near ties between neighbouring scales. 1 = all.
   int vote_coarse_stride = 2;
-  int vote_fine_candidates = 3;
+  int vote_fine_candidates = 3;      // the best candidates refined at every offset
   // Then the search's affine is refined to a homography (the keystone of a turned panel) by
   // enhanced correlation (ECC, Evangelidis & Psarakis 2008) of the MF region at reduced resolution.
   bool ecc_refinement = true;
-  double ecc_resolution = 0.5;
+  double ecc_resolution = 0.5;       // image scale of the first ECC stage (after the 0.25 search)
   bool ecc_full_resolution = true;   // a second ECC stage at full resolution
+  // cv::findTransformECC termination per stage (not tuned; OpenCV's defaults are 50 and 1e-3):
+  // at most this many iterations, or a correlation increment below ecc_epsilon.
   int ecc_iterations = 60;
-  double ecc_epsilon = 1e-5;
+  double ecc_epsilon = 1e-5;         // ECC stops at a correlation increment below this
   // LK from the warped init frame: the residual motion after alignment is ~10 px at most, which 4
   // levels cover (the ROI-sized images are too small for 7).
   LkOptions refine_lk{.pyramid_levels = 4, .window_px = 7};
@@ -417,7 +424,7 @@ struct ReinitializationOptions {
   // Off by default: on the simulator grid it never helped and it carries a wrong CamL MF into
   // CamR (theta_Y +30, dz 0: CamR 3.95 px RMS with the band, 0.56 without; docs/estimator.md).
   bool local_epipolar_band = false;
-  double local_epipolar_band_px = 2.0;
+  double local_epipolar_band_px = 2.0;  // half width of that band, ideal px
   // Gate of the local matches (5.4.3.2 tolerances for the winning pair), but a match is kept
   // when within the search window of the winners' prediction: that prediction is the
   // homography's topology, itself up to local_radius_px off on the curved skin.
@@ -442,7 +449,7 @@ struct ReinitializationOptions {
   // scale (~2 px: the registration's error before refinement), and a matched MF farther than
   // consensus_final_inlier_px from the re-fitted motion's projection is replaced by it.
   double consensus_robust_px = 2.0;
-  double consensus_final_inlier_px = 4.0;
+  double consensus_final_inlier_px = 4.0;  // farther from the re-fitted motion: replaced by it
   // A Shi-Tomasi corner may replace a registered position only within this distance of it (our
   // addition): the registration errs by <= ~2.5 px, and a corner farther away is a neighbouring
   // one (simulator theta_Y -30 deg: a recess-wall corner 6-7 px from the MF won the 9x9 window).
@@ -508,8 +515,8 @@ struct ReinitializationOptions {
   // Per-view noise of the two estimates: measured MF errors vs truth on the door (door-clean
   // seeds 1-4): set-up and re-initialization corners both 0.3-0.35 px RMS per view. Equal
   // weights at an untilted arrival; their ratio matters, not their scale.
-  double fusion_setup_sigma_px = 0.35;
-  double fusion_reinit_sigma_px = 0.35;
+  double fusion_setup_sigma_px = 0.35;   // per-view noise of the set-up's corners
+  double fusion_reinit_sigma_px = 0.35;  // per-view noise of the re-initialization's corners
 };
 
 }  // namespace pm

@@ -19,6 +19,8 @@
 namespace pm {
 
 struct SilhouetteCornerOptions {
+  // On by default: an interior corner fails the residual test and is left as it is, so only MFs
+  // on the silhouette change (the fender's seven contour MFs, 4.2.1).
   bool enabled = true;
   // Fit region: a disk of this radius around the vertex (second pass; the first pass covers the
   // whole window plus this). Longer arms fix the edges' directions better (vertex std ~ 1/arm^1.5)
@@ -29,10 +31,10 @@ struct SilhouetteCornerOptions {
   // Seed grid: vertex positions every seed_step_px over the window, edge normals every
   // 360 / seed_directions degrees, the panel's grey fitted in closed form for each.
   double seed_step_px = 1.5;
-  int seed_directions = 16;
+  int seed_directions = 16;  // edge normals of the seed grid, 22.5 deg apart
   // Edge blur bounds (simulator optics 0.7 px plus the pixel; real lenses up to ~2 px).
   double min_blur_px = 0.3;
-  double max_blur_px = 2.5;
+  double max_blur_px = 2.5;  // upper bound of the fitted edge blur (real lenses ~2 px)
   int max_iterations = 40;  // Levenberg-Marquardt iterations per pass
   // The vertex is defined only between edges at least this far from parallel: a normal error e of
   // one edge moves the vertex by e / sin(angle) (x2 at 30 deg); CornerEdgeOptions::min_angle_deg.
@@ -50,8 +52,8 @@ struct SilhouetteCornerOptions {
   // corner (cornerSubPix: ~0.2 px on a true corner) is replaced only by a vertex as precise;
   // an MF without a corner keeps the click, 1-4 px off (the simulator's clicks: 1.0-4.2 px), which
   // a vertex of 0.6 px std beats by 2-7x (and 4 std stay within the 2.5 px tolerance).
-  double max_vertex_std_px = 0.25;
-  double max_vertex_std_click_px = 0.6;
+  double max_vertex_std_px = 0.25;       // bar when the MF is a Shi-Tomasi corner
+  double max_vertex_std_click_px = 0.6;  // bar when the MF is still the click
 };
 
 enum class SilhouetteCornerStatus {

@@ -22,6 +22,8 @@
 namespace pm {
 
 struct SilhouetteEdgeRunOptions {
+  // On by default: it runs only for silhouette MFs the disk fit (SilhouetteCornerOptions) left
+  // unrefined in a view, and its result is accepted by the same precision bars.
   bool enabled = true;
   // Length of one run segment along the edge, px (its panel grey has its own offset and slope):
   // the disk fit's arm (SilhouetteCornerOptions::arm_px = 9 px) is the edge length over which the

@@ -20,9 +20,9 @@
 namespace pm {
 
 struct TrackPipelineOptions {
-  DetectionOptions detection;
-  ReinitializationOptions reinitialization;
-  TrackingOptions tracking;
+  DetectionOptions detection;                // until the part is detected (4.2.4)
+  ReinitializationOptions reinitialization;  // on the detection frame (4.2.2, 5.4.3.2)
+  TrackingOptions tracking;                  // every following frame (4.4, 5.2-5.4)
   // Diagnostic: skip object detection and re-initialize at this frame (the first good frame at
   // or after it). For measuring the tracker when detection does not fire; empty = detect.
   std::optional<int> start_frame;

@@ -50,7 +50,7 @@ struct TrackingLkOptions {
   // tracks. On door-all seed 2's first tracked frame (7 MFs hidden, no previous motion) that lost
   // every visible MF: 30.7 px. 0 = raw intensities (the thesis).
   int normalize_window_px = 0;
-  double normalize_floor_grey = 8.0;
+  double normalize_floor_grey = 8.0;  // std floor: flat windows are not amplified to noise
   double normalize_scale = 32.0;   // +-4 std fit in 8 bits
 };
 
@@ -120,6 +120,9 @@ struct VncOptions {
 // Matthews et al. 2004): after coarse supervision each MF's window in the reference frame is
 // registered into the current frame from the supervised LK position (supervised mode only).
 struct ReferenceRegistrationOptions {
+  // On by default (supervised mode only): without it an offset the estimate took once, in
+  // frames where an occluder left few MFs measured, is carried along by frame-to-frame LK
+  // (door-all seeds 2 and 3 sat at -21 / -24 mm of Z; docs/estimator.md).
   bool enabled = true;
   // The window of the thesis' own reference-frame matching, VNC's 11x11 block-truncation window
   // (5.4.2.2): large enough to hold both edges of a flange corner.
@@ -146,19 +149,19 @@ struct ReferenceRegistrationOptions {
   // match_sigma_px: measured, the match against the set-up's point (so the set-up's own error
   // excluded), RMS in x over all visible MFs of the tracked frames, seed 1: door-clean 0.19,
   // door-robot 0.19, door-light 0.29 px; door-all seed 2 0.62 px (lighting and a 5 deg turn).
-  double lk_step_sigma_px = 0.2;
-  double match_sigma_px = 0.3;
+  double lk_step_sigma_px = 0.2;  // LK's per-frame step error, px
+  double match_sigma_px = 0.3;    // the reference match's error, px (measured)
 };
 
 struct TrackingOptions {
   // false = plain pyramidal LK with the residual gate only (`panelmark track --no-supervision`):
   // no coarse or fine supervision, no prediction, no Sampson correction of the tracked points.
   bool supervision = true;
-  TrackingLkOptions lk;
-  CoarseSupervisionOptions coarse;
-  FineSupervisionOptions fine;
-  VncOptions vnc;
-  ReferenceRegistrationOptions reference;
+  TrackingLkOptions lk;                    // frame-to-frame LK per view (4.4.1)
+  CoarseSupervisionOptions coarse;         // coarse supervision (5.4.1)
+  FineSupervisionOptions fine;             // fine supervision (5.4.2.2)
+  VncOptions vnc;                          // VNC re-matching of drifted MFs (5.4.2.2)
+  ReferenceRegistrationOptions reference;  // drift correction against the reference (our addition)
   int sampson_iterations = 2;      // 5.4.2.1: Sampson's correction applied twice
   TriangulationMethod triangulation = TriangulationMethod::Linear;  // 5.2: linear (mid-point alt.)
   MotionMethod motion = MotionMethod::Arun;                         // 5.3: Arun (Kuang-Liu alt.)
