@@ -23,6 +23,7 @@ target_sources(pm_engine PRIVATE
   mf_local_search.cpp
   mf_vote_search.cpp
   rigid_consensus.cpp
+  options_json.cpp
   panel_type_config.cpp
   initialization_folder.cpp
   detector_comparison.cpp

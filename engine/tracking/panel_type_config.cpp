@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/tracking/options_json.h"
 #include "engine/tracking/tracking_options_json.h"
 
 namespace pm {
@@ -14,6 +15,7 @@ void from_json(const nlohmann::json& j, View& v) {
   else throw nlohmann::json::other_error::create(501, "view must be \"left\" or \"right\", not \"" + s + "\"", &j);
 }
 
+// Every field of setup_options.h and the headers it includes, by its name (options_json.h).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerEdgeOptions, enabled, outer_radius_px, inner_radius_px,
                                                 separation_px, step_model, strip_half_px, min_gradient,
                                                 min_gradient_ratio, inlier_px, orientation_tol_deg, min_edgels,
@@ -90,23 +92,20 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
 
 namespace {
 
-// Every key of `given` must exist in `defaults` (same nesting); returns the first unknown one.
-std::string unknownKey(const nlohmann::json& given, const nlohmann::json& defaults,
-                       const std::string& prefix) {
-  if (!given.is_object() || !defaults.is_object()) return {};
-  for (auto it = given.begin(); it != given.end(); ++it) {
-    const std::string path = prefix.empty() ? it.key() : prefix + "." + it.key();
-    if (!defaults.contains(it.key())) return path;
-    if (auto u = unknownKey(it.value(), defaults[it.key()], path); !u.empty()) return u;
-  }
-  return {};
-}
-
 nlohmann::json toJson(const PanelTypeConfig& c) {
   nlohmann::json tracking = nlohmann::json::parse(c.tracking_json, nullptr, false);
   if (tracking.is_discarded()) tracking = nlohmann::json::object();
   return {{"setup", c.setup}, {"detection", c.detection},
           {"reinitialization", c.reinitialization}, {"tracking", tracking}};
+}
+
+template <class T>
+Status readSection(const nlohmann::json& j, const char* section, const std::string& source, T& out) {
+  if (!j.contains(section)) return {};
+  auto r = readOptionsJson(j[section], out, source, section);
+  if (!r) return r.error();
+  out = std::move(*r);
+  return {};
 }
 
 }  // namespace
@@ -119,28 +118,18 @@ Expected<PanelTypeConfig> panelTypeConfigFromJson(const std::string& text, const
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   if (j.is_discarded()) return makeError(source + ": not valid JSON");
   if (!j.is_object()) return makeError(source + ": expected a JSON object");
-  PanelTypeConfig c;
-  nlohmann::json defaults = toJson(c);
-  defaults["tracking"] = nullptr;  // tracking keys are checked by the tracking side
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!defaults.contains(it.key())) return makeError(source + ": unknown key '" + it.key() + "'");
-  for (const char* section : {"setup", "detection", "reinitialization"})
-    if (j.contains(section))
-      if (auto u = unknownKey(j[section], defaults[section], section); !u.empty())
-        return makeError(source + ": unknown key '" + u + "'");
-  try {
-    if (j.contains("setup")) c.setup = j["setup"].get<SetupOptions>();
-    if (j.contains("detection")) c.detection = j["detection"].get<DetectionOptions>();
-    if (j.contains("reinitialization"))
-      c.reinitialization = j["reinitialization"].get<ReinitializationOptions>();
-    if (j.contains("tracking")) {
-      if (!j["tracking"].is_object()) return makeError(source + ": 'tracking' must be an object");
-      c.tracking_json = j["tracking"].dump();
-      // Checked now, so that a wrong tracking key fails the set-up, not the first run.
-      if (auto t = trackingOptionsFromJson(c.tracking_json, source + ": tracking"); !t) return makeError(t.message());
-    }
-  } catch (const nlohmann::json::exception& e) {
-    return makeError(source + ": " + e.what());
+    if (it.key() != "setup" && it.key() != "detection" && it.key() != "reinitialization" && it.key() != "tracking")
+      return makeError(source + ": " + it.key() + ": unknown key");
+  PanelTypeConfig c;
+  if (auto s = readSection(j, "setup", source, c.setup); !s) return s.error();
+  if (auto s = readSection(j, "detection", source, c.detection); !s) return s.error();
+  if (auto s = readSection(j, "reinitialization", source, c.reinitialization); !s) return s.error();
+  if (j.contains("tracking")) {
+    if (!j["tracking"].is_object()) return makeError(source + ": tracking: expected an object");
+    c.tracking_json = j["tracking"].dump();
+    // Checked now, so that a wrong tracking key fails the set-up, not the first run.
+    if (auto t = trackingOptionsFromJson(c.tracking_json, source + ": tracking"); !t) return makeError(t.message());
   }
   return c;
 }

@@ -1,8 +1,9 @@
 #pragma once
 // Every option struct of a panel type (set-up, detection, re-initialization, tracking), read and
-// written as JSON so that a panel type's configuration can set any threshold. Reading starts
-// from the defaults and overrides only the keys given; an unknown key or a value of the wrong
-// type is an error naming the key.
+// written as JSON so that a panel type's configuration can set any threshold (options_json.h:
+// reading starts from the defaults and overrides only the keys given; an unknown key or a value
+// of the wrong type is an error naming the key). Every key with its default:
+// docs/panel-type-options.md.
 
 #include <string>
 
@@ -15,8 +16,10 @@ struct PanelTypeConfig {
   SetupOptions setup;
   DetectionOptions detection;
   ReinitializationOptions reinitialization;
-  // TrackingOptions (engine/tracking/tracking_options.h, the tracking engineer's) as JSON text;
-  // kept verbatim here until that header exists and is wired into this struct.
+  // TrackingOptions (tracking_options.h) as the JSON text given: only the keys the panel type
+  // sets ("{}" = all defaults). Checked when read; each run parses it with
+  // trackingOptionsFromJson (tracking_options_json.h), the keys not in it taking the built-in
+  // defaults of that build.
   std::string tracking_json = "{}";
 };
 

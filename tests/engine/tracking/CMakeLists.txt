@@ -4,6 +4,7 @@ panelmark_test(test_tracking
     test_tracking_controller.cpp
     test_supervision.cpp
     test_track_result.cpp
+    test_options_json.cpp
   LIBS pm_engine
   LABELS engine)
 # Set-up, object detection, re-initialization, detector comparison (the set-up side of issue 5).
