@@ -89,17 +89,21 @@ SlsPair slsPair() {
 }
 
 // The SLS pair's MF matching (refinement, LK both ways, refinement, checks) for 10 MFs.
+// variant 0: the default; 1: without the round-hole test of refineMfs (hole_centre_refinement.h),
+// its share of the cost (every MF here is a corner, so the test rejects each one).
 void BM_SlsMatch10(benchmark::State& st) {
   const SlsPair p = slsPair();
+  pm::calib::SlsMatchingOptions o;
+  o.refinement.hole_centre.enabled = st.range(0) == 0;
   int matched = 0;
   for (auto _ : st) {
-    auto m = pm::calib::matchSlsMfs(p.left, p.right, p.clicks, p.rig);
+    auto m = pm::calib::matchSlsMfs(p.left, p.right, p.clicks, p.rig, o);
     matched = m.ok() ? m->matchedCount() : -1;
     benchmark::DoNotOptimize(matched);
   }
   st.counters["matched"] = matched;  // 10 when the synthetic pair is matched as intended
 }
-BENCHMARK(BM_SlsMatch10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SlsMatch10)->Arg(0)->Arg(1)->ArgName("variant")->Unit(benchmark::kMillisecond);
 
 // The whole per-panel link from the SLS images (runSlsLink): matching, SLS triangulation, Arun
 // and the three-point variant, with the SSPME MFs given (the re-initialized ones).

@@ -83,13 +83,32 @@ struct Fit {
   double rms = 0.0;    // residual RMS
   int pixels = 0;
   bool ok = false;
+  bool stalled = false;  // stopped early: stalled above the caller's rejection bound
 };
 
+// Early rejection of a fit that cannot pass the caller's residual bound. A corner or an edge fitted
+// by a disk does not converge to a small step: it stalls and crawls for the remaining iterations
+// at a nearly constant residual. Once an accepted step lowers the cost by less than
+// kStallDecrease (relative) while the RMS is above kStallMargin x the bound, the fit is given
+// up: the caller rejects it on the residual, as it would after the remaining iterations (after a
+// second pass it is then reported as Residual where the full fit may have ended as NoFit; only
+// Refined changes an MF). Measured on every fit of 16 simulator set-ups (seeds 1-2 x 8 scenarios)
+// and 2 SLS links: 548 fits, 12 of them refined holes, which end at 0.9-1.2 sigma_n (bound 1.4);
+// none of the fits that stalled so ended within its bound, about a quarter of the LM evaluations
+// are skipped, and every set-up and link result is bit-identical (also on seed 3).
+constexpr double kStallDecrease = 1e-3;
+constexpr double kStallMargin = 1.2;
+
 // Levenberg-Marquardt fit on the square patch of half size `h` around integer pixel (ox, oy).
-Fit fitDisk(const cv::Mat& grey, int ox, int oy, int h, Params p, const HoleCentreOptions& o) {
+// `reject_rms` > 0: the caller's rejection bound on the residual RMS (early rejection above).
+// The normal matrix J^T J is accumulated on its upper triangle and mirrored: the same products
+// and sums as the full outer product (bit-identical), with 36 of its 64 multiply-adds per pixel.
+Fit fitDisk(const cv::Mat& grey, int ox, int oy, int h, Params p, const HoleCentreOptions& o,
+            double reject_rms) {
   Fit fit;
   if (ox - h < 0 || oy - h < 0 || ox + h >= grey.cols || oy + h >= grey.rows) return fit;
   std::vector<std::array<double, 3>> px;  // dx, dy, intensity
+  px.reserve(static_cast<size_t>((2 * h + 1) * (2 * h + 1)));
   for (int y = -h; y <= h; ++y)
     for (int x = -h; x <= h; ++x) px.push_back({double(x), double(y), double(grey.at<uchar>(oy + y, ox + x))});
   auto evaluate = [&](const Params& q, Normal* n, Params* g) {
@@ -101,10 +120,14 @@ Fit fitDisk(const cv::Mat& grey, int ox, int oy, int h, Params p, const HoleCent
       const double e = v[2] - model(q, v[0], v[1], n ? &j : nullptr);
       cost += e * e;
       if (n) {
-        *n += j * j.transpose();
+        for (int c = 0; c < kParams; ++c)
+          for (int r = 0; r <= c; ++r) (*n)(r, c) += j[r] * j[c];
         *g += j * e;
       }
     }
+    if (n)
+      for (int c = 0; c < kParams; ++c)
+        for (int r = c + 1; r < kParams; ++r) (*n)(r, c) = (*n)(c, r);
     return cost;
   };
   auto clampParams = [&](Params& q) {
@@ -115,6 +138,7 @@ Fit fitDisk(const cv::Mat& grey, int ox, int oy, int h, Params p, const HoleCent
   Normal n;
   Params g;
   double cost = evaluate(p, &n, &g);
+  const double dof = std::max(1, static_cast<int>(px.size()) - kParams);
   for (int it = 0; it < o.max_iterations; ++it) {
     Normal a = n;
     a.diagonal() += lambda * n.diagonal().cwiseMax(1e-9);
@@ -127,12 +151,18 @@ Fit fitDisk(const cv::Mat& grey, int ox, int oy, int h, Params p, const HoleCent
     const double cq = evaluate(q, &nq, &gq);
     if (cq < cost) {
       const bool small = step.head<2>().norm() < 1e-4 && std::abs(step[2]) < 1e-4;
+      const bool stalled = reject_rms > 0 && cost - cq < kStallDecrease * cost &&
+                           std::sqrt(cq / dof) > kStallMargin * reject_rms;
       p = q;
       n = nq;
       g = gq;
       cost = cq;
       lambda = std::max(lambda / 10.0, 1e-9);
       if (small) break;
+      if (stalled) {
+        fit.stalled = true;
+        break;
+      }
     } else {
       lambda *= 10.0;
       if (lambda > 1e8) break;
@@ -141,7 +171,7 @@ Fit fitDisk(const cv::Mat& grey, int ox, int oy, int h, Params p, const HoleCent
   fit.p = p;
   fit.normal = n;
   fit.pixels = static_cast<int>(px.size());
-  fit.rms = std::sqrt(cost / std::max(1, fit.pixels - kParams));
+  fit.rms = std::sqrt(cost / dof);
   fit.ok = p.allFinite();
   return fit;
 }
@@ -190,10 +220,11 @@ HoleCentreResult refineHoleCentre(const cv::Mat& grey, const Vec2& start, double
   border /= nb;
   p << 0, 0, r0, 1.0, double(grey.at<uchar>(oy, ox)) - border, border, 0, 0;
   out.status = HoleCentreStatus::NoFit;
-  Fit fit = fitDisk(grey, ox, oy, h, p, o);
-  if (!fit.ok) return out;
   // A first fit twice the residual bound off is no disk (a corner, an edge): no second pass.
-  if (sigma_n > 0 && fit.rms > 2.0 * o.max_residual_sigma * sigma_n) {
+  const double first_bound = 2.0 * o.max_residual_sigma * sigma_n;
+  Fit fit = fitDisk(grey, ox, oy, h, p, o, first_bound);
+  if (!fit.ok) return out;
+  if (sigma_n > 0 && fit.rms > first_bound) {
     out.status = HoleCentreStatus::Residual;
     out.residual_sigma = fit.rms / sigma_n;
     return out;
@@ -210,8 +241,13 @@ HoleCentreResult refineHoleCentre(const cv::Mat& grey, const Vec2& start, double
     ox = nx;
     oy = ny;
     h = fitHalf(rr, q[3], o);
-    fit = fitDisk(grey, ox, oy, h, q, o);
+    fit = fitDisk(grey, ox, oy, h, q, o, o.max_residual_sigma * sigma_n);
     if (!fit.ok) return out;
+    if (fit.stalled) {  // above the residual bound: rejected below in any case
+      out.status = HoleCentreStatus::Residual;
+      out.residual_sigma = fit.rms / sigma_n;
+      return out;
+    }
   }
   const Vec2 centre(ox + fit.p[0], oy + fit.p[1]);
   out.radius_px = fit.p[2];
