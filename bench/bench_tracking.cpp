@@ -31,9 +31,10 @@ struct Sequence {
 };
 
 // n MFs: the scene's 10 corners, repeated with sub-millimetre offsets beyond 10 (same cost per MF).
-const Sequence& sequence(double scale, int n) {
-  static std::map<std::pair<int, int>, Sequence> cache;
-  auto key = std::make_pair(int(scale * 1000), n);
+// `occluded`: the synthetic occluder crosses the MFs (hiding some in one view before the other).
+const Sequence& sequence(double scale, int n, bool occluded = false) {
+  static std::map<std::tuple<int, int, bool>, Sequence> cache;
+  auto key = std::make_tuple(int(scale * 1000), n, occluded);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   Sequence s;
@@ -48,7 +49,10 @@ const Sequence& sequence(double scale, int n) {
   std::vector<pm::Vec3> mfs;
   for (int i = 0; i < n; ++i) mfs.push_back(base[size_t(i % 10)] + pm::Vec3(0.3e-3 * (i / 10), 0, 0));
   s.scene->setMfModel(mfs);
-  for (int k = 0; k < kFrames; ++k) s.frames.push_back(s.scene->render(SyntheticScene::poseAt(k), k));
+  pm::test::Occluder occ;
+  occ.enabled = occluded;
+  occ.speed_px = 30.0;  // crosses the 640 px frame within the sequence
+  for (int k = 0; k < kFrames; ++k) s.frames.push_back(s.scene->render(SyntheticScene::poseAt(k), k, occ));
   return cache.emplace(key, std::move(s)).first->second;
 }
 
@@ -140,8 +144,9 @@ double cpuMs() {
 // Supervised with an option on over the same with it off, interleaved in the same run, thread CPU
 // time per frame: the option's cost.
 template <class Toggle>
-void optionRatio(benchmark::State& st, Toggle toggle, const char* on_name, const char* off_name) {
-  const Sequence& seq = sequence(1.0, int(st.range(0)));
+void optionRatio(benchmark::State& st, Toggle toggle, const char* on_name, const char* off_name,
+                 bool occluded = false) {
+  const Sequence& seq = sequence(1.0, int(st.range(0)), occluded);
   double on = 0, off = 0;
   for (auto _ : st) {
     for (int mode = 0; mode < 2; ++mode) {
@@ -171,6 +176,18 @@ void BM_ReferenceCorrectionRatio_640x480(benchmark::State& st) {
               "no_correction_cpu_ms_per_frame");
 }
 
+// The one-view observations of the fine fit (fine.fit_one_view_mfs, reference.one_view_matches)
+// on the occluded sequence, where MFs are seen in one view only.
+void BM_OneViewFitRatio_640x480_Occluded(benchmark::State& st) {
+  optionRatio(
+      st,
+      [](pm::TrackingOptions& o, bool on) {
+        o.fine.fit_one_view_mfs = on;
+        o.reference.one_view_matches = on;
+      },
+      "one_view_cpu_ms_per_frame", "both_views_only_cpu_ms_per_frame", true);
+}
+
 #define PER_FRAME(b) \
   b->Iterations(1)->Repetitions(200)->ReportAggregatesOnly(true)->Unit(benchmark::kMillisecond) \
    ->ComputeStatistics("p99", [](const std::vector<double>& v) { return p99(v); })
@@ -185,5 +202,6 @@ BENCHMARK(BM_PyramidPair_640x480)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SupervisionRatio_640x480_10MF)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_BrightnessCheckRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_ReferenceCorrectionRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_OneViewFitRatio_640x480_Occluded)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 BENCHMARK_MAIN();

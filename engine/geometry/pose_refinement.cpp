@@ -1,11 +1,10 @@
 #include "engine/geometry/pose_refinement.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <Eigen/Geometry>
-
-
 
 namespace pm {
 namespace {
@@ -18,49 +17,60 @@ RigidTransform updated(const RigidTransform& p, const Eigen::Matrix<double, 6, 1
   return {dR * p.R, dR * p.t + d.tail<3>()};
 }
 
-Eigen::Vector4d residual(const StereoRig& rig, const RigidTransform& p, const Vec3& X,
-                         const Vec2& l, const Vec2& r) {
+// Where pose p puts reference point X in view v (0 = CamL, 1 = CamR).
+Vec2 projectInView(const StereoRig& rig, int v, const RigidTransform& p, const Vec3& X) {
   const Vec3 Y = p.apply(X);
-  Eigen::Vector4d e;
-  e.head<2>() = rig.left.project(rig.right_to_left.apply(Y)) - l;
-  e.tail<2>() = rig.right.project(Y) - r;
-  return e;
+  return v == 0 ? rig.left.project(rig.right_to_left.apply(Y)) : rig.right.project(Y);
 }
 
 bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+
+struct Observation {
+  int mf, view;
+};
 
 }  // namespace
 
 PoseRefinement refinePoseByReprojection(const StereoRig& rig, const Points3& reference,
                                         const std::vector<Vec2>& mf_left,
-                                        const std::vector<Vec2>& mf_right, const std::vector<int>& used,
+                                        const std::vector<Vec2>& mf_right, const PoseObservations& used,
                                         const RigidTransform& initial,
                                         const PoseRefinementOptions& o) {
+  const std::vector<Vec2>* mf[2] = {&mf_left, &mf_right};
+  std::vector<Observation> obs;
+  std::vector<int> distinct;
+  for (int v = 0; v < 2; ++v)
+    for (int k : v == 0 ? used.left : used.right)
+      if (finite((*mf[v])[size_t(k)])) {
+        obs.push_back({k, v});
+        distinct.push_back(k);
+      }
+  // MF by MF, CamL before CamR (the summation order of the both-view fit).
+  std::stable_sort(obs.begin(), obs.end(), [](const Observation& a, const Observation& b) { return a.mf < b.mf; });
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+
   RigidTransform pose = initial;
-  std::vector<int> idx;
-  for (int k : used)
-    if (finite(mf_left[size_t(k)]) && finite(mf_right[size_t(k)])) idx.push_back(k);
-  if (idx.size() >= 3) {
+  if (distinct.size() >= 3) {
     for (int it = 0; it < o.max_iterations; ++it) {
       Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
       Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-      for (int k : idx) {
-        const Vec3 X = reference.col(k);
-        const Eigen::Vector4d e = residual(rig, pose, X, mf_left[size_t(k)], mf_right[size_t(k)]);
+      for (const Observation& ob : obs) {
+        const Vec3 X = reference.col(ob.mf);
+        const Vec2& m = (*mf[ob.view])[size_t(ob.mf)];
+        const Vec2 e = projectInView(rig, ob.view, pose, X) - m;
         // Numeric Jacobian: the projections include the lens distortion.
-        Eigen::Matrix<double, 4, 6> J;
+        Eigen::Matrix<double, 2, 6> J;
         for (int j = 0; j < 6; ++j) {
           Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
           const double h = j < 3 ? 1e-6 : 1e-6 * 3.0;  // radians / metres at ~3 m
           d[j] = h;
-          J.col(j) = (residual(rig, updated(pose, d), X, mf_left[size_t(k)], mf_right[size_t(k)]) - e) / h;
+          J.col(j) = (projectInView(rig, ob.view, updated(pose, d), X) - m - e) / h;
         }
-        for (int v = 0; v < 2; ++v) {  // Huber weight per view's 2D residual
-          const double n = e.segment<2>(2 * v).norm();
-          const double w = n <= o.huber_px ? 1.0 : o.huber_px / n;
-          H += w * J.middleRows<2>(2 * v).transpose() * J.middleRows<2>(2 * v);
-          g += w * J.middleRows<2>(2 * v).transpose() * e.segment<2>(2 * v);
-        }
+        const double n = e.norm();  // Huber weight per view's 2D residual
+        const double w = n <= o.huber_px ? 1.0 : o.huber_px / n;
+        H += w * J.transpose() * J;
+        g += w * J.transpose() * e;
       }
       const Eigen::Matrix<double, 6, 1> step = H.ldlt().solve(-g);
       if (!step.allFinite()) break;
@@ -68,19 +78,36 @@ PoseRefinement refinePoseByReprojection(const StereoRig& rig, const Points3& ref
       if (step.norm() < o.step_epsilon) break;
     }
   }
-  PoseRefinement out{pose, std::vector<double>(size_t(reference.cols()), 0.0), 0.0};
-  for (long k = 0; k < reference.cols(); ++k) {
-    if (!finite(mf_left[size_t(k)]) || !finite(mf_right[size_t(k)])) {
-      out.residual_px[size_t(k)] = std::numeric_limits<double>::infinity();
-      continue;
-    }
-    const Eigen::Vector4d e = residual(rig, pose, reference.col(k), mf_left[size_t(k)], mf_right[size_t(k)]);
-    out.residual_px[size_t(k)] = std::max(e.head<2>().norm(), e.tail<2>().norm());
+  const size_t n = size_t(reference.cols());
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  PoseRefinement out{pose, std::vector<double>(n, kInf), std::vector<double>(n, kInf),
+                     std::vector<double>(n, kInf), 0.0};
+  std::vector<double>* res[2] = {&out.residual_left_px, &out.residual_right_px};
+  for (size_t k = 0; k < n; ++k) {
+    for (int v = 0; v < 2; ++v)
+      if (finite((*mf[v])[k]))
+        (*res[v])[k] = (projectInView(rig, v, pose, reference.col(long(k))) - (*mf[v])[k]).norm();
+    out.residual_px[k] = std::max(out.residual_left_px[k], out.residual_right_px[k]);
   }
   double s = 0.0;
-  for (int k : idx) s += std::pow(out.residual_px[size_t(k)], 2);
-  out.rms_px = idx.empty() ? 0.0 : std::sqrt(s / double(idx.size()));
+  for (const Observation& ob : obs) s += std::pow((*res[ob.view])[size_t(ob.mf)], 2);
+  out.rms_px = obs.empty() ? 0.0 : std::sqrt(s / double(obs.size()));
   return out;
+}
+
+PoseRefinement refinePoseByReprojection(const StereoRig& rig, const Points3& reference,
+                                        const std::vector<Vec2>& mf_left,
+                                        const std::vector<Vec2>& mf_right, const std::vector<int>& used,
+                                        const RigidTransform& initial,
+                                        const PoseRefinementOptions& options) {
+  // As before the per-view observations: an MF is used only where both its positions are finite.
+  PoseObservations both;
+  for (int k : used)
+    if (finite(mf_left[size_t(k)]) && finite(mf_right[size_t(k)])) {
+      both.left.push_back(k);
+      both.right.push_back(k);
+    }
+  return refinePoseByReprojection(rig, reference, mf_left, mf_right, both, initial, options);
 }
 
 }  // namespace pm

@@ -34,44 +34,83 @@ bool finite3(const Points3& p, long i) { return p.col(i).allFinite(); }
 // Our addition (FineSupervisionOptions::image_space_fit): the drift test and the fit in the
 // images, where LK measures. The pose comes from Arun on the measured MFs, refined on their
 // CamL/CamR re-projection error; an MF is drifted when the fitted model misses it by more than
-// image_drift_px in either view.
+// image_drift_px in either view. With fit_one_view_mfs an MF measured in one view is fitted, and
+// judged, on that view only (its other position is coarse supervision's extrapolation).
 std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineReference& ref,
                                                const MfSet& set, const FineSupervisionOptions& o,
                                                FineOutcome& out) {
   const long n = ref.cloud.cols();
-  std::vector<int> candidates;
-  for (long i = 0; i < n; ++i)
-    if (finite3(set.mf_3d, i) && (!o.fit_measured_only || set.measured.size() != size_t(n) || set.measured[size_t(i)]))
+  const bool per_view = o.fit_measured_only && set.measured_left.size() == size_t(n) &&
+                        set.measured_right.size() == size_t(n);
+  // Per MF: the views whose position drives the fit and the drift test (bit 0 CamL, bit 1 CamR).
+  std::vector<int> views(size_t(n), 3);
+  std::vector<int> both, candidates;
+  for (long i = 0; i < n; ++i) {
+    if (!finite3(set.mf_3d, i)) continue;
+    const int m = !per_view ? 3 : (set.measured_left[size_t(i)] ? 1 : 0) | (set.measured_right[size_t(i)] ? 2 : 0);
+    if (m == 3) both.push_back(int(i));
+    if (m == 3 || (o.fit_one_view_mfs && m != 0)) {
       candidates.push_back(int(i));
-  if (!passesCardinalityAndCollinearity(ref, candidates, o)) {  // too few measured: use them all
+      views[size_t(i)] = m;
+    }
+  }
+  // The cardinality test on view observations: the thesis' minimum, min_good_mfs MFs in both
+  // views, is 2 min_good_mfs observations (12 residuals for the 6 pose parameters); 3 one-view
+  // MFs would fix the pose exactly, with no redundancy to expose a wrong one.
+  auto passes = [&](const std::vector<int>& mfs) {
+    int observations = 0;
+    for (int i : mfs) observations += (views[size_t(i)] & 1) + (views[size_t(i)] >> 1);
+    return observations >= 2 * o.min_good_mfs && passesCardinalityAndCollinearity(ref, mfs, o);
+  };
+  // Arun's start from the MFs measured in both views (their triangulated points are measurements).
+  std::vector<int> start = passesCardinalityAndCollinearity(ref, both, o) ? both : candidates;
+  if (!passes(candidates)) {  // too few measured: use them all
     candidates.clear();
+    views.assign(size_t(n), 3);
     for (long i = 0; i < n; ++i)
       if (finite3(set.mf_3d, i)) candidates.push_back(int(i));
+    start = candidates;
   }
   if (candidates.size() < 3) return std::nullopt;
-  auto arun = estimateRigidArun(columns(ref.cloud, candidates), columns(set.mf_3d, candidates));
+  auto arun = estimateRigidArun(columns(ref.cloud, start), columns(set.mf_3d, start));
   if (!arun) return std::nullopt;
   PoseRefinementOptions po;
   po.huber_px = o.image_drift_px;
-  // Drifted = the fitted model misses the MF by more than image_drift_px; returns the good MFs.
-  auto classify = [&](const std::vector<double>& residual_px) {
-    out.residual = residual_px;
+  auto observations = [&](const std::vector<int>& mfs) {
+    PoseObservations p;
+    for (int i : mfs) {
+      if (views[size_t(i)] & 1) p.left.push_back(i);
+      if (views[size_t(i)] & 2) p.right.push_back(i);
+    }
+    return p;
+  };
+  auto refine = [&](const std::vector<int>& mfs, const RigidTransform& from) {
+    return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, observations(mfs), from, po);
+  };
+  // The model's miss of MF i in the views that judge it.
+  auto judged = [&](const PoseRefinement& r, long i) {
+    const int m = views[size_t(i)];
+    return std::max(m & 1 ? r.residual_left_px[size_t(i)] : 0.0, m & 2 ? r.residual_right_px[size_t(i)] : 0.0);
+  };
+  // Drifted = the fitted model misses the MF's position in either view by more than
+  // image_drift_px (it is re-projected); returns the good MFs, judged on their measured views.
+  auto classify = [&](const PoseRefinement& r) {
+    out.residual = r.residual_px;
     std::vector<int> good;
     for (long i = 0; i < n; ++i) {
       out.drifted[size_t(i)] = !(out.residual[size_t(i)] <= o.image_drift_px);
-      if (!out.drifted[size_t(i)]) good.push_back(int(i));
+      if (judged(r, i) <= o.image_drift_px) good.push_back(int(i));
     }
     return good;
   };
   // The final fit on `fit_on`, unless `from` was already refined on exactly those MFs.
   auto finalFit = [&](const std::vector<int>& fit_on, const PoseRefinement& from, const std::vector<int>& from_set) {
     if (fit_on == from_set) return from.reference_to_current;
-    return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, fit_on, from.reference_to_current, po)
-        .reference_to_current;
+    return refine(fit_on, from.reference_to_current).reference_to_current;
   };
-  const PoseRefinement all = refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, candidates, *arun, po);
-  std::vector<int> good = classify(all.residual_px);
-  if (!passesCardinalityAndCollinearity(ref, good, o) && o.consensus_fit) {
+  const PoseRefinement all = refine(candidates, *arun);
+  std::vector<int> good = classify(all);
+  if (!passes(good) && o.consensus_fit) {
     // Our addition: several MFs wrong at once (a re-initialization under a moving occluder:
     // door-robot CamL MFs 0, 3, 4, 7 off by 13-19 px) pull the all-MF fit so far that no 3 MFs
     // agree with it, and the thesis' retry from the best MF inherits the same fit. Every
@@ -86,14 +125,14 @@ std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineR
       for (size_t b = a + 1; b < m; ++b)
         for (size_t c = b + 1; c < m; ++c) {
           const std::vector<int> triple = {candidates[a], candidates[b], candidates[c]};
-          if (!passesCardinalityAndCollinearity(ref, triple, o)) continue;
+          if (!passes(triple)) continue;
           auto t = estimateRigidArun(columns(ref.cloud, triple), columns(set.mf_3d, triple));
           if (!t) continue;
-          PoseRefinement r = refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, triple, *t, po);
+          PoseRefinement r = refine(triple, *t);
           size_t count = 0;
           double sum = 0.0;
           for (long i = 0; i < n; ++i)
-            if (r.residual_px[size_t(i)] <= o.image_drift_px) ++count, sum += r.residual_px[size_t(i)];
+            if (const double e = judged(r, i); e <= o.image_drift_px) ++count, sum += e;
           if (count > best_count || (count == best_count && count > 0 && sum < best_sum)) {
             best_count = count;
             best_sum = sum;
@@ -103,20 +142,19 @@ std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineR
     if (best_count >= size_t(o.min_good_mfs)) {
       std::vector<int> inliers;
       for (long i = 0; i < n; ++i)
-        if (best.residual_px[size_t(i)] <= o.image_drift_px) inliers.push_back(int(i));
-      const PoseRefinement refined =
-          refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, inliers, best.reference_to_current, po);
-      good = classify(refined.residual_px);
-      if (passesCardinalityAndCollinearity(ref, good, o)) return finalFit(good, refined, inliers);
+        if (judged(best, i) <= o.image_drift_px) inliers.push_back(int(i));
+      const PoseRefinement refined = refine(inliers, best.reference_to_current);
+      good = classify(refined);
+      if (passes(good)) return finalFit(good, refined, inliers);
     }
   }
-  if (!passesCardinalityAndCollinearity(ref, good, o)) return std::nullopt;
+  if (!passes(good)) return std::nullopt;
   std::vector<bool> is_candidate(size_t(n), false);
   for (int i : candidates) is_candidate[size_t(i)] = true;
   std::vector<int> fit_on;
   for (int i : good)
     if (is_candidate[size_t(i)]) fit_on.push_back(i);
-  if (!passesCardinalityAndCollinearity(ref, fit_on, o)) fit_on = good;
+  if (!passes(fit_on)) fit_on = good;
   return finalFit(fit_on, all, candidates);
 }
 
@@ -137,10 +175,10 @@ std::optional<RigidTransform> evaluate(const StereoRig& rig, const FineReference
     if (!out.drifted[size_t(i)]) good.push_back(int(i));
   }
   if (!passesCardinalityAndCollinearity(ref, good, o)) return std::nullopt;
-  if (o.fit_measured_only && set.measured.size() == size_t(n)) {
-    std::vector<int> measured;
+  if (o.fit_measured_only && set.measured_left.size() == size_t(n) && set.measured_right.size() == size_t(n)) {
+    std::vector<int> measured;  // Arun needs the triangulated point: measured in both views
     for (int i : good)
-      if (set.measured[size_t(i)]) measured.push_back(i);
+      if (set.measured_left[size_t(i)] && set.measured_right[size_t(i)]) measured.push_back(i);
     if (passesCardinalityAndCollinearity(ref, measured, o)) good = measured;
   }
   auto fit = estimateRigidArun(columns(ref.cloud, good), columns(set.mf_3d, good));
@@ -251,6 +289,10 @@ FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReferen
   auto finish = [&](const RigidTransform& fit, const char* path) {
     std::vector<bool> which = out.drifted;
     if (o.reproject_all) which.assign(n, true);
+    // An MF measured in one view only is re-projected too: its other position, and so its
+    // triangulated point and the motion estimated from it, rest on an extrapolation.
+    if (o.fit_one_view_mfs && set.measured_left.size() == n && set.measured_right.size() == n)
+      for (size_t k = 0; k < n; ++k) which[k] = which[k] || set.measured_left[k] != set.measured_right[k];
     reproject(rig, ref, fit, which, set, events, out.residual);
     out.reference_to_current = fit;
     out.path = path;
@@ -268,7 +310,8 @@ FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReferen
     events.push_back({"fine_replenished_from_best", View::Right, best,
                       "residual " + num("%.4f", out.residual[size_t(best)])});
     const std::vector<Vec2> left0 = set.mf_left, right0 = set.mf_right;
-    set.measured.clear();  // every MF but the best is now an extrapolation
+    set.measured_left.clear();  // every MF but the best is now an extrapolation
+    set.measured_right.clear();
     for (size_t k = 0; k < n; ++k) {
       if (int(k) == best) continue;
       set.mf_left[k] = relativeTo(left0, topology_left, best, int(k));

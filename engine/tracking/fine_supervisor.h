@@ -53,9 +53,10 @@ bool passesCardinalityAndCollinearity(const FineReference& ref, const std::vecto
 struct MfSet {
   std::vector<Vec2> mf_left, mf_right;
   Points3 mf_3d;
-  // Per MF: measured by LK in both views this frame (not corrected or replenished by coarse
-  // supervision). Empty = all. See FineSupervisionOptions::fit_measured_only.
-  std::vector<bool> measured;
+  // Per MF and view: LK measured the position this frame (not corrected, replenished or carried
+  // from the other view by coarse supervision). Empty = all. See
+  // FineSupervisionOptions::fit_measured_only and fit_one_view_mfs.
+  std::vector<bool> measured_left, measured_right;
 };
 
 struct FineOutcome {

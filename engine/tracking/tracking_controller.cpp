@@ -104,11 +104,12 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
   set.mf_3d = m.mf_3d;
   if (setup_model) {
     // The re-initialized MFs are checked against the set-up's model like any tracked frame.
-    set.measured.assign(n, true);
-    for (size_t i = 0; i < n; ++i)
-      if ((start.predicted_left.size() == n && start.predicted_left[i]) ||
-          (start.predicted_right.size() == n && start.predicted_right[i]))
-        set.measured[i] = false;
+    set.measured_left.assign(n, true);
+    set.measured_right.assign(n, true);
+    for (size_t i = 0; i < n; ++i) {
+      if (start.predicted_left.size() == n && start.predicted_left[i]) set.measured_left[i] = false;
+      if (start.predicted_right.size() == n && start.predicted_right[i]) set.measured_right[i] = false;
+    }
     const TopologyBuffers tl = buildTopologyBuffers(m.mf_left), tr = buildTopologyBuffers(m.mf_right);
     FineOutcome fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, c.last_.events);
     c.last_.fine_path = fine.path;
@@ -125,13 +126,18 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
   return c;
 }
 
-void TrackingController::correctAgainstReference(const cv::Mat& left, const cv::Mat& right, CoarseOutcome& coarse,
-                                                 std::vector<SupervisionEvent>& events) const {
+std::array<std::vector<bool>, 2> TrackingController::correctAgainstReference(const cv::Mat& left, const cv::Mat& right,
+                                                                             CoarseOutcome& coarse,
+                                                                             std::vector<SupervisionEvent>& events) const {
   const ReferenceRegistrationOptions& o = options_.reference;
   const double gain = referenceFusionGain(o.lk_step_sigma_px, o.match_sigma_px);
-  // Both views or neither (h-drift): a one-view correction moves the disparity (1 px is ~19 mm
-  // of depth at 3.1 m); an MF re-emerging in one view only snapped alone (door-all 10 fps s1,
-  // frame 234: 2.7 px).
+  // Both views or neither (h-drift): triangulated with the other view's extrapolation, a one-view
+  // correction moves the disparity (1 px is ~19 mm of depth at 3.1 m); an MF re-emerging in one
+  // view only snapped alone (door-all 10 fps s1, frame 234: 2.7 px). The exception
+  // (ReferenceRegistrationOptions::one_view_matches) is an MF LK measured in one view only, when
+  // the fine fit takes it as a one-view observation and re-projects its other view.
+  const FineSupervisionOptions& fo = options_.fine;
+  const bool one_view = o.one_view_matches && fo.fit_one_view_mfs && fo.fit_measured_only && fo.image_space_fit;
   std::vector<ReferenceMatch> match[2];
   for (int v = 0; v < 2; ++v) {
     const std::vector<Vec2>& ref_mf = v == 0 ? reference_.mf_left : reference_.mf_right;
@@ -141,11 +147,20 @@ void TrackingController::correctAgainstReference(const cv::Mat& left, const cv::
     for (size_t i = 0; i < view.positions.size() && i < ref_mf.size(); ++i)
       match[v].push_back(registerToReference(ref_img, ref_mf[i], v == 0 ? left : right, view.positions[i], A, o));
   }
+  const std::vector<bool> lk_measured[2] = {coarse.view[0].measured, coarse.view[1].measured};
+  std::array<std::vector<bool>, 2> registered;
   for (int v = 0; v < 2; ++v) {
     CoarseViewOutcome& view = coarse.view[v];
+    registered[v].assign(view.positions.size(), false);
     for (size_t i = 0; i < match[v].size(); ++i) {
       const ReferenceMatch& m = match[v][i];
-      if (!m.accepted || i >= match[1 - v].size() || !match[1 - v][i].accepted) continue;
+      // One view alone only for an MF LK measured in this view and not in the other: the match
+      // confirms that measurement (see track()). An MF LK measured in both views is moved in both
+      // or neither (a one-view shift of it is a disparity change); one LK lost in this view has
+      // re-emerged, and its first match can be biased by the occluder's edge beside its window
+      // (test_tracking_controller, OneViewMfsUnderAnOccluderDoNotDegradeTheMotion: ~1 px).
+      const bool other = i < match[1 - v].size() && match[1 - v][i].accepted;
+      if (!m.accepted || (!other && !(one_view && lk_measured[v][i] && !lk_measured[1 - v][i]))) continue;
       // A measured MF moves by the fusion gain toward its reference match; an MF LK did not
       // measure has nothing better than it.
       const double k = view.measured[i] ? gain : 1.0;
@@ -157,8 +172,10 @@ void TrackingController::correctAgainstReference(const cv::Mat& left, const cv::
       }
       view.positions[i] += k * (m.position - view.positions[i]);
       view.measured[i] = true;
+      registered[v][i] = true;
     }
   }
+  return registered;
 }
 
 Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const cv::Mat& right_in) {
@@ -233,7 +250,8 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
     }
     CoarseOutcome coarse = superviseCoarse(in[0], in[1], options_.coarse);
     out.events.insert(out.events.end(), coarse.events.begin(), coarse.events.end());
-    if (options_.reference.enabled) correctAgainstReference(*left, *right, coarse, out.events);
+    std::array<std::vector<bool>, 2> registered;
+    if (options_.reference.enabled) registered = correctAgainstReference(*left, *right, coarse, out.events);
     StereoMeasurement m = measureStereo(rig_, F_, coarse.view[0].positions, coarse.view[1].positions,
                                         options_.sampson_iterations, options_.triangulation);
     set.mf_left = m.mf_left;
@@ -248,9 +266,16 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
       set.mf_right[i] = projectRight(rig_, X);
       out.events.push_back({"triangulation_failed", View::Right, int(i), "kept the predicted point"});
     }
-    set.measured.assign(n, false);
+    // A position measured in one view only carries no stereo check: it counts as a measurement
+    // (FineSupervisionOptions::fit_one_view_mfs) only when it also matched the reference
+    // appearance. LK alone follows an occluder's edge as readily as the MF (door-all 10 fps seed
+    // 2, frame 205: three MFs hidden in CamR, LK-tracked 2-5 px off onto the person).
+    for (std::vector<bool>* m : {&set.measured_left, &set.measured_right}) m->assign(n, false);
     for (size_t i = 0; i < n; ++i)
-      set.measured[i] = coarse.view[0].measured[i] && coarse.view[1].measured[i];
+      for (int v = 0; v < 2; ++v)
+        (v == 0 ? set.measured_left : set.measured_right)[i] =
+            coarse.view[v].measured[i] &&
+            (coarse.view[1 - v].measured[i] || (registered[v].size() == n && registered[v][i]));
     FineOutcome fine = superviseFine(rig_, F_, reference_, topology_[0], topology_[1], *left,
                                      *right, options_, set, out.events);
     out.fine_path = fine.path;

@@ -6,6 +6,7 @@
 // options.supervision = false it is plain pyramidal LK with the residual gate: a rejected MF is
 // lost (NaN) for the rest of the run.
 
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -68,8 +69,10 @@ class TrackingController {
   Expected<cv::Mat> checkFrame(const cv::Mat& image, const PinholeCamera& cam, const char* which) const;
   // options.reference: every MF of both views registered against its reference window, from
   // the coarse supervision's position (reference_registration.h).
-  void correctAgainstReference(const cv::Mat& left, const cv::Mat& right, CoarseOutcome& coarse,
-                               std::vector<SupervisionEvent>& events) const;
+  // Returns, per view and MF, whether the position was corrected by (so matched) its reference.
+  std::array<std::vector<bool>, 2> correctAgainstReference(const cv::Mat& left, const cv::Mat& right,
+                                                           CoarseOutcome& coarse,
+                                                           std::vector<SupervisionEvent>& events) const;
 
   StereoRig rig_;
   Mat3 F_ = Mat3::Identity();

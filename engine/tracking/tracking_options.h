@@ -72,7 +72,9 @@ struct CoarseSupervisionOptions {
 // Fine-level supervision, thesis 5.4.2.2 (Fig. 5.7b).
 struct FineSupervisionOptions {
   double drift_threshold = 0.02;   // T_delta: L1 displacement residual in S_N (eq. 5.7)
-  int min_good_mfs = 3;            // cardinality test: >= 3 MFs with residual <= T_delta
+  // cardinality test: >= 3 MFs with residual <= T_delta (and, with fit_one_view_mfs, >= 2 x 3
+  // view observations, what 3 MFs seen in both views give)
+  int min_good_mfs = 3;
   double min_distance_factor = 1.5;  // non-degeneracy: max distance > 1.5 * D_min of the reference
   double min_area_factor = 1.5;      // non-degeneracy: max triangle area > 1.5 * A_min
   int retries = 1;                 // replenish from the best MF and retry once (Fig. 5.7b)
@@ -83,9 +85,20 @@ struct FineSupervisionOptions {
   // simulator scenarios the two are within ~0.4 px of each other (docs/results.md).
   bool reproject_all = true;
   // Our addition: the rigid fit uses only the good MFs that LK measured in both views this frame
-  // (when they pass the cardinality and collinearity test); MFs that coarse supervision corrected
-  // or replenished are extrapolations of the winner's flow and carry no measurement.
+  // (with fit_one_view_mfs, also those measured in one view, on that view) when they pass the
+  // cardinality and collinearity test; MFs that coarse supervision corrected or replenished are
+  // extrapolations of the winner's flow and carry no measurement.
   bool fit_measured_only = true;
+  // Our addition (image_space_fit and fit_measured_only): an MF measured in one view only (hidden
+  // in the other, or its position there carried by coarse supervision) still drives the fit with
+  // its two residuals in that view (PoseObservations, pose_refinement.h), and is re-projected
+  // from the fit in both views. Without it such an MF is left out, and when fewer than 3 MFs are
+  // measured in both views the fit falls back to every MF, extrapolated positions included,
+  // whose disparities are guesses: under an occluder the pose sinks in depth (door-all seed 3,
+  // frames 10-11: 5-7 mm too close, then a 9.9 mm inter-frame translation error when the MFs
+  // re-emerge). The tracking controller counts a one-view position as measured only when the
+  // reference registration confirms it (reference.one_view_matches).
+  bool fit_one_view_mfs = true;
   // Our addition: the drift test and the rigid fit in the images instead of in S_N. Eq. 5.7's
   // T_delta = 0.02 is ~3.5 mm of L1 displacement for the door (S_N scale ~5.7 per metre), below
   // the ~5-10 mm depth noise of triangulation at 3.1 m with a 0.445 m baseline, so on a clean run
@@ -148,6 +161,17 @@ struct ReferenceRegistrationOptions {
   // door-robot 0.19, door-light 0.29 px; door-all seed 2 0.62 px (lighting and a 5 deg turn).
   double lk_step_sigma_px = 0.2;
   double match_sigma_px = 0.3;
+  // An MF LK measured in one view only (lost or corrected in the other) whose match is accepted
+  // in that view is corrected there alone and counts as a one-view measurement of the fine fit
+  // (fine.fit_one_view_mfs); without the match it does not count: LK alone, in one view, follows
+  // an occluder's edge as readily as the MF (door-all 10 fps seed 2, frame 205: three MFs hidden
+  // in CamR tracked 2-5 px off onto the person). Off, or without fine.fit_one_view_mfs
+  // (and image_space_fit, fit_measured_only): both views or neither (h-drift), since a one-view
+  // correction of an MF triangulated with the other view's extrapolation moves its disparity
+  // (1 px is ~19 mm of depth at 3.1 m). MFs LK measured in both views, or in neither (one
+  // re-emerging beside an occluder matches ~1 px off, test_tracking_controller), stay both or
+  // neither.
+  bool one_view_matches = true;
 };
 
 struct TrackingOptions {

@@ -87,6 +87,7 @@ Fields<FineSupervisionOptions> fineFields() {
       .add("image_space_fit", &FineSupervisionOptions::image_space_fit)
       .add("image_drift_px", &FineSupervisionOptions::image_drift_px)
       .add("fit_measured_only", &FineSupervisionOptions::fit_measured_only)
+      .add("fit_one_view_mfs", &FineSupervisionOptions::fit_one_view_mfs)
       .add("setup_reference", &FineSupervisionOptions::setup_reference)
       .add("consensus_fit", &FineSupervisionOptions::consensus_fit);
   return f;
@@ -108,7 +109,8 @@ Fields<ReferenceRegistrationOptions> referenceFields() {
       .add("max_shift_px", &ReferenceRegistrationOptions::max_shift_px)
       .add("event_min_shift_px", &ReferenceRegistrationOptions::event_min_shift_px)
       .add("lk_step_sigma_px", &ReferenceRegistrationOptions::lk_step_sigma_px)
-      .add("match_sigma_px", &ReferenceRegistrationOptions::match_sigma_px);
+      .add("match_sigma_px", &ReferenceRegistrationOptions::match_sigma_px)
+      .add("one_view_matches", &ReferenceRegistrationOptions::one_view_matches);
   return f;
 }
 

@@ -109,5 +109,40 @@ TEST(PoseRefinement, NoiseFreeConvergesFromAFarStart) {
   EXPECT_LT(r.rms_px, 1e-6);
 }
 
+// Per-view observations: 2 MFs seen in both views, 3 in CamL only, 3 in CamR only; the other
+// view's positions are garbage (20 px off) and must not matter. Noise-free the pose is exact;
+// the residuals are reported per view for every MF.
+TEST(PoseRefinement, OneViewObservationsDetermineThePose) {
+  const StereoRig rig = defaultSspmeRig();
+  const Points3 ref = panel();
+  RigidTransform truth{Eigen::AngleAxisd(0.08, Vec3(0.1, 1, 0).normalized()).toRotationMatrix(),
+                       Vec3(0.04, -0.01, -0.05)};
+  Views v = project(rig, truth.applyAll(ref));
+  const Views exact = v;
+  PoseObservations obs{{0, 5, 1, 2, 3}, {0, 5, 6, 7, 8}};
+  for (int k : {6, 7, 8, 4, 9}) v.left[size_t(k)] += Vec2(20, -7);
+  for (int k : {1, 2, 3, 4, 9}) v.right[size_t(k)] += Vec2(-18, 9);
+  const PoseRefinement r = refinePoseByReprojection(rig, ref, v.left, v.right, obs, RigidTransform{});
+  EXPECT_LT(angleDeg(r.reference_to_current.R, truth.R), 1e-6);
+  EXPECT_LT((r.reference_to_current.t - truth.t).norm(), 1e-7);
+  EXPECT_LT(r.rms_px, 1e-6);
+  for (int k : {0, 5}) EXPECT_LT(r.residual_px[size_t(k)], 1e-6) << "MF " << k;
+  for (int k : {1, 2, 3}) {
+    EXPECT_LT(r.residual_left_px[size_t(k)], 1e-6) << "MF " << k;
+    EXPECT_NEAR(r.residual_right_px[size_t(k)], (v.right[size_t(k)] - exact.right[size_t(k)]).norm(), 1e-6);
+    EXPECT_EQ(r.residual_px[size_t(k)], r.residual_right_px[size_t(k)]);
+  }
+  // A wrong one-view observation (a corner away) is down-weighted, not fitted.
+  obs.right.push_back(4);
+  const PoseRefinement w = refinePoseByReprojection(rig, ref, v.left, v.right, obs, RigidTransform{});
+  EXPECT_GT(w.residual_right_px[4], 15.0);
+  for (int k : {0, 1, 2, 3, 5}) EXPECT_LT(w.residual_left_px[size_t(k)], 1.0) << "MF " << k;
+  // Fewer than 3 distinct MFs: the initial pose comes back.
+  const PoseRefinement few =
+      refinePoseByReprojection(rig, ref, v.left, v.right, PoseObservations{{0, 5}, {0, 5}}, RigidTransform{});
+  EXPECT_EQ(few.reference_to_current.t, Vec3::Zero());
+  EXPECT_EQ(few.reference_to_current.R, Mat3::Identity());
+}
+
 }  // namespace
 }  // namespace pm

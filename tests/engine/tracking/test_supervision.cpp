@@ -183,7 +183,7 @@ struct DriftedMfCase {
     auto left = f1.mf_left;
     left[6] += push;
     StereoMeasurement m1 = measureStereo(rig, F, left, f1.mf_right, 2, TriangulationMethod::Linear);
-    set = MfSet{m1.mf_left, m1.mf_right, m1.mf_3d, {}};
+    set = MfSet{m1.mf_left, m1.mf_right, m1.mf_3d, {}, {}};
     return superviseFine(rig, F, *ref, buildTopologyBuffers(f0.mf_left), buildTopologyBuffers(f0.mf_right),
                          f1.left, f1.right, o, set, events);
   }
@@ -255,7 +255,8 @@ TEST(FineSupervision, ConsensusFitRecoversFourMfsWrongAtOnce) {
   right[5] += Vec2(-24, 12);
   auto run = [&](bool consensus, std::vector<Vec2>& out_left, std::vector<Vec2>& out_right) {
     StereoMeasurement m1 = measureStereo(rig, F, left, right, 2, TriangulationMethod::Linear);
-    MfSet set{m1.mf_left, m1.mf_right, m1.mf_3d, std::vector<bool>(left.size(), true)};
+    MfSet set{m1.mf_left, m1.mf_right, m1.mf_3d, std::vector<bool>(left.size(), true),
+              std::vector<bool>(left.size(), true)};
     std::vector<SupervisionEvent> events;
     TrackingOptions o;
     o.fine.consensus_fit = consensus;
@@ -281,6 +282,63 @@ TEST(FineSupervision, ConsensusFitRecoversFourMfsWrongAtOnce) {
   // Printed, not asserted: on this synthetic scene the robust (Huber) refinement of the all-MF fit
   // also recovers; on door-robot seed 1 it did not (2D RMSE 7.5 px without, 1.5 px with).
   std::printf("without the consensus: path %s, worst MF %.2f px\n", without.path.c_str(), worst);
+}
+
+// Under an occluder only 2 MFs are measured in both views (fewer than the 3 the cardinality test
+// needs) and 6 in one view; every other position is coarse supervision's extrapolation, the
+// measured view's flow carried to the other view, which misses the disparity change of a panel
+// that came 60 mm closer. Fitted on the measured views (fit_one_view_mfs), the pose keeps its
+// depth; with both-view MFs only, the fit falls back to every MF, extrapolations included.
+TEST(FineSupervision, OneViewMfsHoldTheDepthWhenFewAreMeasuredInBothViews) {
+  test::SyntheticScene scene(5);
+  const StereoRig& rig = scene.rig();
+  const Mat3 F = rig.fundamental();
+  const RigidTransform p0 = test::SyntheticScene::poseAt(0);
+  RigidTransform p1 = test::SyntheticScene::poseAt(3);
+  p1.t.z() -= 0.06;
+  test::SceneFrame f0 = scene.render(p0), f1 = scene.render(p1, 3);
+  StereoMeasurement m0 = measureStereo(rig, F, f0.mf_left, f0.mf_right, 2, TriangulationMethod::Linear);
+  auto ref = makeFineReference(m0.mf_3d, f0.left, f0.right, m0.mf_left, m0.mf_right);
+  ASSERT_TRUE(ref.ok());
+  const size_t n = f1.mf_left.size();
+  ASSERT_EQ(n, 10u);
+  // Per MF: 3 = both views measured, 1 = CamL only, 2 = CamR only, 0 = neither.
+  const int views[10] = {3, 1, 2, 0, 2, 1, 2, 0, 3, 1};
+  std::vector<bool> ml(n), mr(n);
+  std::vector<Vec2> left(n), right(n);
+  const Vec2 winner_flow[2] = {f1.mf_left[0] - f0.mf_left[0], f1.mf_right[0] - f0.mf_right[0]};
+  for (size_t k = 0; k < n; ++k) {
+    ml[k] = views[k] & 1;
+    mr[k] = views[k] & 2;
+    // LK's error on a measured position: a deterministic +-0.1 px pattern.
+    const Vec2 e(0.1 * std::sin(3.0 * double(k)), 0.1 * std::cos(5.0 * double(k)));
+    const Vec2 flow_l = f1.mf_left[k] - f0.mf_left[k], flow_r = f1.mf_right[k] - f0.mf_right[k];
+    left[k] = ml[k] ? Vec2(f1.mf_left[k] + e) : Vec2(f0.mf_left[k] + (mr[k] ? flow_r : winner_flow[1]));
+    right[k] = mr[k] ? Vec2(f1.mf_right[k] - e) : Vec2(f0.mf_right[k] + (ml[k] ? flow_l : winner_flow[0]));
+  }
+  const RigidTransform truth = p1 * p0.inverse();  // reference (frame 0) -> current
+  const Vec3 centre = m0.mf_3d.rowwise().mean();
+  auto depthError = [&](bool one_view) {
+    StereoMeasurement m1 = measureStereo(rig, F, left, right, 2, TriangulationMethod::Linear);
+    MfSet set{m1.mf_left, m1.mf_right, m1.mf_3d, ml, mr};
+    TrackingOptions o;
+    o.fine.fit_one_view_mfs = one_view;
+    std::vector<SupervisionEvent> events;
+    const FineOutcome out = superviseFine(rig, F, *ref, buildTopologyBuffers(f0.mf_left),
+                                          buildTopologyBuffers(f0.mf_right), f1.left, f1.right, o, set, events);
+    EXPECT_TRUE(out.reference_to_current.has_value()) << out.path;
+    if (!out.reference_to_current) return 1.0;
+    return std::abs(out.reference_to_current->apply(centre).z() - truth.apply(centre).z());
+  };
+  // The depth rests on the disparities of MFs 0 and 8: +-0.1 px per view is at most 0.2 px of
+  // disparity, ~3.8 mm at 3.1 m (Z^2 / (f B) = 18.8 mm per pixel); the one-view MFs pin the
+  // rest of the pose.
+  const double with = depthError(true);
+  EXPECT_LT(with, 3.8e-3);
+  // Without them the extrapolated disparities, ~3 px short of the 60 mm approach, pull it off.
+  const double without = depthError(false);
+  EXPECT_GT(without, 3.0 * with);
+  std::printf("centroid depth error: %.2f mm with the one-view MFs, %.2f mm without\n", with * 1e3, without * 1e3);
 }
 
 TEST(Vnc, FindsTheMfWindowInTheSearchNeighbourhood) {

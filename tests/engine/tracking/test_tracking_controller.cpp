@@ -136,6 +136,35 @@ TEST(TrackingController, OccluderIsBridgedBySupervisionButNotByPlainLk) {
       << "plain LK neither lost an MF nor erred > 2.5 px: the occluder test is too easy";
 }
 
+// The same occluder, which hides MFs in one view before the other (it is 25 px further right in
+// CamL). A one-view position drives the fit only when LK tracked it in that view and the
+// reference match confirms it: an MF re-emerging beside the occluder's edge matched ~1 px off
+// (MFs 1 and 2 in CamL, frame 5), and fitted as a one-view MF that doubled the inter-frame
+// translation error (seed 4: 1.9 -> 4.1 mm). So the run stays within the occluder test's bars
+// and no worse than with both-view MFs only (10 %: the runs differ only in the frames with
+// one-view MFs).
+TEST(TrackingController, OneViewMfsUnderAnOccluderDoNotDegradeTheMotion) {
+  test::Occluder occ;
+  occ.enabled = true;
+  TrackingOptions both_only;
+  both_only.fine.fit_one_view_mfs = false;
+  both_only.reference.one_view_matches = false;
+  for (unsigned seed : {2u, 4u}) {
+    test::SyntheticScene a(seed), b(seed);
+    const RunErrors with = run(a, TrackingOptions{}, 8, occ);
+    const RunErrors without = run(b, both_only, 8, occ);
+    std::printf("seed %u: one-view MFs 2D max %.2f/%.2f px, Z %.2f mm, translation %.2f mm; both-view only %.2f/%.2f px, Z %.2f mm, translation %.2f mm\n",
+                seed, with.max_2d_visible, with.max_2d_hidden, 1e3 * with.e3d.rmse.z(), 1e3 * with.motion_t.rmse_norm,
+                without.max_2d_visible, without.max_2d_hidden, 1e3 * without.e3d.rmse.z(), 1e3 * without.motion_t.rmse_norm);
+    EXPECT_EQ(with.min_mf_count, a.mfCount());
+    EXPECT_LT(with.max_2d_visible, 2.5);
+    EXPECT_LT(with.max_2d_hidden, 4.0);
+    EXPECT_LT(with.e3d.rmse.z(), 10e-3);
+    EXPECT_LT(with.motion_t.rmse_norm, 1.1 * without.motion_t.rmse_norm) << "seed " << seed;
+    EXPECT_LT(with.e3d.rmse.z(), 1.1 * without.e3d.rmse.z()) << "seed " << seed;
+  }
+}
+
 TEST(TrackingController, RejectsBadFramesWithoutChangingState) {
   test::SyntheticScene scene(3);
   test::SceneFrame f0 = scene.render(test::SyntheticScene::poseAt(0));
