@@ -40,11 +40,13 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FineSupervisionOptions, drift_th
                                                 start_fusion_setup_view_sigma_px,
                                                 start_fusion_setup_disparity_sigma_px,
                                                 start_fusion_start_view_sigma_px,
-                                                start_fusion_start_disparity_sigma_px, start_fusion_chi2)
+                                                start_fusion_start_disparity_sigma_px, start_fusion_chi2,
+                                                fit_one_view_mfs)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VncOptions, mask_window_px, search_px, min_score)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReferenceRegistrationOptions, enabled, window_px, max_iterations,
                                                 epsilon_px, min_zncc, max_shift_px, event_min_shift_px,
-                                                lk_step_sigma_px, match_sigma_px, start_appearance)
+                                                lk_step_sigma_px, match_sigma_px, start_appearance,
+                                                one_view_matches)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackingOptions, supervision, lk, coarse, fine, vnc, reference,
                                                 sampson_iterations, triangulation, motion)
 
