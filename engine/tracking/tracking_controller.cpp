@@ -114,6 +114,8 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
     }
     const TopologyBuffers tl = buildTopologyBuffers(m.mf_left), tr = buildTopologyBuffers(m.mf_right);
     const MfSet measured_set = set;
+    std::vector<bool> measured_both(n);  // the fusion takes MFs measured in both views only
+    for (size_t i = 0; i < n; ++i) measured_both[i] = set.measured_left[i] && set.measured_right[i];
     std::vector<SupervisionEvent> events;
     FineOutcome fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, events);
     // FineSupervisionOptions::start_fusion (start_model_fusion.h): on a turned arrival the
@@ -125,7 +127,7 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
     const StereoPointNoise start_noise{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
     std::optional<StartModelFusion> fusion;
     for (int pass = 0; fo.start_fusion && pass < fo.start_fusion_passes && fine.reference_to_current; ++pass) {
-      StartModelFusion f = fuseStartIntoModel(rig, start.setup_cloud, measured_set.mf_3d, measured_set.measured,
+      StartModelFusion f = fuseStartIntoModel(rig, start.setup_cloud, measured_set.mf_3d, measured_both,
                                               *fine.reference_to_current, setup_noise, start_noise, fo.start_fusion_chi2);
       if (f.fusedCount() == 0) break;
       auto fused_ref = makeFineReference(f.model, c.reference_.image_left, c.reference_.image_right,
