@@ -279,9 +279,17 @@ Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv
   // Waiting for a better-seen frame is worth it only while the panel stays within the
   // localization tolerance of its predicted closest approach: at 0.5 Hz the next frame is ~11 px
   // farther (door-robot: CamR's 4/4 consensus at the minimum), at 10 fps ~0.6 px.
+  // When even the predicted minimum leaves an MF beyond the tolerance (a turned or shifted
+  // arrival: no frame meets "every MF within 10 px"), the acceptance is the frame nearest the
+  // closest approach, within one frame: the next frame may be waited for only while it is at
+  // most the one after the frame nearest the minimum (t + period <= t* + 1.5 periods). door-all
+  // at 1 Hz: the next frame stays 10 px within the minimum for two frames past it (5.5 px per
+  // frame) and the rule waited for the frame 3 frames late, 25 px off.
   auto can_wait = [&] {
-    return d.approach.valid && std::isfinite(period) &&
-           trajectory_.predict(t + period).now_px <= d.approach.worst_px + o.localization_tolerance_px;
+    if (!d.approach.valid || !std::isfinite(period)) return false;
+    const double next_px = trajectory_.predict(t + period).now_px;
+    if (next_px > d.approach.worst_px + o.localization_tolerance_px) return false;
+    return next_px <= o.localization_tolerance_px || t + period <= d.approach.t + 1.5 * period;
   };
   const bool usable = d.present && d.consensus.ok && (well_seen || !can_wait());
   // Background subtraction cannot tell a lighting change from an arrival (door-light: the

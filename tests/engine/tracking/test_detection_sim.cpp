@@ -51,10 +51,25 @@ struct DetectionRun {
   int thesis_only = -1;  // first frame the signatures alone (no arrival rule) fire
 };
 
+// A render at a fixed seed (the arrival below was found at seed 3; PANELMARK_SIM_SEED is ignored).
+std::string renderSeeded(const std::string& label, const std::string& scenario, const std::string& args, int frames,
+                         int seed) {
+  const char* keep = std::getenv("PANELMARK_SIM_DIR");
+  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_detect_sim_" + std::to_string(::getpid()))) /
+                       (label + "_s" + std::to_string(seed) + "_f" + std::to_string(frames));
+  if (fs::exists(dir / "station.json")) return dir.string();
+  fs::create_directories(dir.parent_path());
+  const std::string cmd = panelmark() + " sim --scenario " + scenario + " --quiet --seed " + std::to_string(seed) +
+                          " --frames " + std::to_string(frames) + " " + args + " --out " + dir.string() +
+                          " > /dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0 ? dir.string() : std::string();
+}
+
 DetectionRun detect(const std::string& scenario, const std::string& args = "", int frames = 12,
-                    const std::string& label = "", const DetectionOptions& options = {}) {
+                    const std::string& label = "", const DetectionOptions& options = {}, int seed = 0) {
   DetectionRun run;
-  const std::string dir = render(label.empty() ? scenario : label, scenario, args, frames);
+  const std::string dir = seed > 0 ? renderSeeded(label.empty() ? scenario : label, scenario, args, frames, seed)
+                                   : render(label.empty() ? scenario : label, scenario, args, frames);
   if (dir.empty()) return run;
   auto ds = openDataset(dir);
   auto truth = openTruth(dir);
@@ -174,6 +189,21 @@ TEST_F(DetectionSim, DoorAllAt3HzFiresWithinOneFrameOfItsClosestApproach) {
   ASSERT_GE(r.detected, 0);
   EXPECT_LE(std::abs(r.detected - r.closest), 1);
   EXPECT_EQ(r.reason, DetectionReason::Arrived);
+}
+
+// door-all at 1 Hz (seed 3, the whole travel: the occluders and frame faults are placed by the
+// sequence length): the turned panel's closest approach (frame 18, 10.6 px) is never
+// within 10 px, and CamR's consensus has 4 of 10 MFs at frame 19 (the occluders). The next frame
+// stayed within the tolerance of the predicted minimum for two frames past it (5.5 px per frame),
+// so the rule waited, the panel left the window at frame 20, and it fired at 21, 25 px off. The
+// next frame is now waited for only while it is at most the one after the frame nearest the minimum.
+TEST_F(DetectionSim, DoorAllAtOneHertzDoesNotWaitPastTheClosestApproach) {
+  const DetectionRun r = detect("door-all", "--fps 1", 41, "door-all-1hz", {}, 3);
+  EXPECT_LT(r.criterion, 0);
+  ASSERT_GE(r.closest, 0);
+  ASSERT_LT(r.closest, 39);  // the approach lies inside the rendered frames
+  ASSERT_GE(r.detected, 0);
+  EXPECT_LE(std::abs(r.detected - r.closest), 1);
 }
 
 }  // namespace
