@@ -76,7 +76,19 @@ RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
     // moved every Shi-Tomasi corner out of the window (then an accepted fit refines the MF).
     out.corner_points[i] = out.points[i];
     if (o.corner_model.enabled && std::isfinite(approx[i].x()) && std::isfinite(approx[i].y())) {
-      const CornerModelFit m = fitCornerModel(grey, out.points[i], approx[i], half, noise, o.corner_model);
+      CornerModelFit m = fitCornerModel(grey, out.points[i], approx[i], half, noise, o.corner_model);
+      // Under strong blur cornerSubPix can slide along an acute wedge's bisector farther than the
+      // model may move from its start (max_shift_px) or onto a point whose ring is no wedge (door,
+      // blur.sigma 2, seed 3: MF 3 of CamL 8.1 px off from a click 2.6 px off, model "too far").
+      // The MF's window is defined around the approximate position (click or prediction), so a
+      // fit that did not settle from the cornerSubPix point is tried once from there; it must pass
+      // the same acceptance tests (a sharp corner stays Sharp and keeps cornerSubPix).
+      if ((m.status == CornerModelStatus::TooFar || m.status == CornerModelStatus::NoWedge ||
+           m.status == CornerModelStatus::NotConverged) &&
+          (out.points[i] - approx[i]).norm() > o.corner_model.retry_from_window_centre_px) {
+        const CornerModelFit c = fitCornerModel(grey, approx[i], approx[i], half, noise, o.corner_model);
+        if (c.status == CornerModelStatus::Refined) m = c;
+      }
       out.points[i] = m.point;
       out.model_status[i] = m.status;
       if (m.status == CornerModelStatus::Refined) out.refined[i] = true;  // (may have had no corner)

@@ -23,7 +23,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerEdgeOptions, enabled, oute
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerModelOptions, enabled, min_sigma_px, radius_px, max_radius_px,
                                                 ring_radius_px, bisector_start_px, max_iterations, converge_px,
                                                 max_residual_ratio, min_noise_grey, min_contrast_ratio,
-                                                min_opening_deg, max_opening_deg, max_sigma_px, max_shift_px)
+                                                min_opening_deg, max_opening_deg, max_sigma_px, max_shift_px,
+                                                retry_from_window_centre_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HoleCentreOptions, enabled, min_radius_px, max_radius_px,
                                                 log_sigma_min_px, log_sigma_max_px, log_scales, min_blur_px,
                                                 max_blur_px, margin_blur_widths, max_iterations,

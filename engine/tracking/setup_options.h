@@ -136,6 +136,11 @@ struct CornerModelOptions {
   // The model's corner may move at most this far from the cornerSubPix point (inside the fitted
   // disk, so that data on both edges supports it); it must also lie in the MF's window.
   double max_shift_px = 6.0;
+  // A fit from the cornerSubPix point that is too far, finds no wedge or does not converge is
+  // tried once from the MF's window centre (the click or prediction) when cornerSubPix moved more
+  // than this from it (mf_refinement.cpp): under blur 2 cornerSubPix slid 8 px along a wedge's
+  // bisector, beyond max_shift_px. One pixel: below it the second start is the same start.
+  double retry_from_window_centre_px = 1.0;
 };
 
 // Shi-Tomasi refinement of approximate MF positions inside a ROI around them (4.2.1).

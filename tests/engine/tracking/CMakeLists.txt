@@ -19,6 +19,11 @@ panelmark_test(test_mf_corner_bias
   SOURCES test_mf_corner_bias.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Set-up under defocus blur on a simulator render (door-clean, blur 2): every MF against the truth.
+panelmark_test(test_setup_blur_sim
+  SOURCES test_setup_blur_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
 # Object detection on simulator arrivals: the criterion frame (door-clean) and the arrival rule
 # for a turned, closer panel (door-rotated); renders its own 12-frame datasets.
 panelmark_test(test_detection_sim

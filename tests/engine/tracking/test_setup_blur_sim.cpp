@@ -1,0 +1,53 @@
+// Panel-type set-up under defocus blur on the station simulator (door-clean, blur.sigma = 2,
+// seed 3; one frame rendered: set-up needs only the init and background frames). cornerSubPix
+// slid 8.1 px along MF 3's blurred wedge from a click 2.6 px off, beyond the corner model's
+// max_shift_px, so the model was rejected ("too far") and the MF kept cornerSubPix's point in
+// both views (CamL 7.7 px, CamR 6.2 px off, Z 31 mm); CamR's MF 6 likewise ("no wedge" from a
+// point 4.9 px off). The model is now retried from the MF's window centre (the click in CamL,
+// the stereo match in CamR): CornerModelOptions::retry_from_window_centre_px.
+
+#include <cstdio>
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include "engine/dataset/dataset.h"
+#include "engine/dataset/truth.h"
+#include "tests/engine/tracking/sim_test_support.h"
+
+namespace pm {
+namespace {
+
+TEST(SetupBlurSim, EveryDoorMfWithinTheCornerModelsBoundUnderBlur2) {
+  if (std::system((test::panelmarkBinary() + " sim --list > /dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << "panelmark sim not available";
+  namespace fs = std::filesystem;
+  const char* keep = std::getenv("PANELMARK_SIM_DIR");
+  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_setup_blur_" + std::to_string(::getpid()))) /
+                       "door-clean-blur2_s3_f1";
+  if (!fs::exists(dir / "station.json")) {
+    fs::create_directories(dir.parent_path());
+    const std::string cmd = test::panelmarkBinary() + " sim --scenario door-clean --seed 3 --frames 1 --quiet " +
+                            "--set blur.sigma=2 --out " + dir.string() + " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+  auto ds = openDataset(dir.string());
+  auto truth = openTruth(dir.string());
+  ASSERT_TRUE(ds.ok() && truth.ok());
+  auto rep = test::setupReportFromDataset(*ds);
+  ASSERT_TRUE(rep.ok()) << rep.message();
+  const InitializationData& d = rep->data;
+  ASSERT_EQ(d.mf_left.size(), truth->init.mf_left.size());
+  // 2.5 px: the largest error of an accepted corner-model fit on noisy (sigma 2) blur-2 and
+  // blur-3 wedges (test_corner_model_fit, FindsTheVertexOfANoisyBlurredWedge).
+  for (size_t i = 0; i < d.mf_left.size(); ++i) {
+    const double el = (d.mf_left[i] - truth->init.mf_left[i]).norm();
+    const double er = (d.mf_right[i] - truth->init.mf_right[i]).norm();
+    std::printf("[ measure ] MF %zu set-up error CamL %.2f CamR %.2f px\n", i, el, er);
+    EXPECT_LE(el, 2.5) << "MF " << i << " CamL";
+    EXPECT_LE(er, 2.5) << "MF " << i << " CamR";
+  }
+}
+
+}  // namespace
+}  // namespace pm
