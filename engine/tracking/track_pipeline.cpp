@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -21,6 +22,15 @@ void takeTracked(TrackFrameResult& f, const TrackedFrame& tr) {
   f.motion_valid = tr.motion_valid;
   f.pose = tr.pose;
   f.events.insert(f.events.end(), tr.events.begin(), tr.events.end());
+}
+
+// Whether two frames hold exactly the same pixels. Two exposures of a real sensor never do (its
+// noise differs), so an identical pair is one exposure delivered twice (docs/dataset.md: "a
+// repeated frame has its predecessor's pixels").
+bool samePixels(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type() || a.empty()) return false;
+  const cv::Mat ra = a.reshape(1), rb = b.reshape(1);
+  return cv::countNonZero(ra != rb) == 0;
 }
 
 }  // namespace
@@ -49,8 +59,15 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
   struct HeldFrame {
     int index;
     cv::Mat left, right;
+    double t = 0.0;
   };
   std::optional<HeldFrame> previous;  // the last frame the detector processed (see below)
+  // The last frame pair loaded, for recognizing a repeated delivery of it.
+  std::optional<HeldFrame> last_loaded;
+  // Capture times of the tracker's last two frames: its last motion spans their interval, and a
+  // frame after a gap (a dropped frame, a skipped repeat) is predicted by that motion scaled to
+  // the time since (TrackingController::track's motion_steps).
+  double tracked_t = std::numeric_limits<double>::quiet_NaN(), motion_interval = tracked_t;
 
   for (const FrameEntry& entry : ds.frames) {
     TrackFrameResult f;
@@ -59,13 +76,37 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
     f.state = controller ? kStateTracking : kStateWaiting;
     auto left = ds.loadFrame(entry.index, View::Left);
     auto right = ds.loadFrame(entry.index, View::Right);
-    if (!left || !right) {
+    // A repeated delivery of the last frame pair: the panel is where that frame showed it, so the
+    // frame keeps its MFs with an identity motion, and neither the detector nor the tracker sees
+    // it. Tracking it would make the tracker's previous inter-frame motion the identity, while
+    // the next frame shows two periods of conveyor travel (door-all seeds 12, 13: 22 px; LK lost
+    // the panel from the previous-motion prediction and never recovered).
+    const bool repeated = left && right && last_loaded && !result.frames.empty() &&
+                          (controller || !options.start_frame) &&
+                          result.frames.back().index == last_loaded->index &&
+                          result.frames.back().state != kStateSkipped && samePixels(*left, last_loaded->left) &&
+                          samePixels(*right, last_loaded->right);
+    if (left && right) last_loaded = HeldFrame{entry.index, *left, *right, entry.t};
+    if (repeated) {
+      const TrackFrameResult& p = result.frames.back();
+      f.state = p.state == kStateWaiting ? kStateWaiting : kStateTracking;
+      if (f.state == kStateTracking) {
+        f.mf_left = p.mf_left;
+        f.mf_right = p.mf_right;
+        f.mf_3d = p.mf_3d;
+        f.motion = RigidTransform{};
+        f.motion_valid = true;
+        f.pose = p.pose;
+      }
+      f.note = "repeated frame: the pixels of frame " + std::to_string(p.index);
+      f.events.push_back({"frame_repeated", View::Left, -1, f.note});
+    } else if (!left || !right) {
       f.state = kStateSkipped;
       f.note = !left ? left.message() : right.message();
       f.events.push_back({"frame_skipped", !left ? View::Left : View::Right, -1, f.note});
     } else if (!controller && options.start_frame && entry.index < *options.start_frame) {
       // waiting for the forced start frame (which may look back to this one)
-      previous = HeldFrame{entry.index, *left, *right};
+      previous = HeldFrame{entry.index, *left, *right, entry.t};
     } else if (!controller) {
       Expected<ArrivalDecision> det = ArrivalDecision{};
       if (options.start_frame) {
@@ -149,6 +190,9 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
           }
         }
         if (via_previous) {
+          // Tracked from the previous frame to this one: the first motion spans that interval.
+          motion_interval = entry.t - previous->t;
+          tracked_t = entry.t;
           result.detected_frame = entry.index;
           f.state = kStateReinit;
           takeTracked(f, *via_previous);
@@ -161,6 +205,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
             f.events.push_back({"reinit_failed", View::Left, -1, c.message()});
           } else {
             controller.emplace(std::move(*c));
+            tracked_t = entry.t;
             result.detected_frame = entry.index;
             f.state = kStateReinit;
             f.mf_left = controller->last().mf_left;
@@ -171,9 +216,14 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
         }
       }
       // The frame the detector just saw without firing: the look-back frame of re-initialization.
-      if (!controller && det && !det->detected()) previous = HeldFrame{entry.index, *left, *right};
+      if (!controller && det && !det->detected()) previous = HeldFrame{entry.index, *left, *right, entry.t};
     } else {
-      auto tr = controller->track(*left, *right);
+      const double steps = motion_interval > 0.0 && entry.t > tracked_t ? (entry.t - tracked_t) / motion_interval : 1.0;
+      auto tr = controller->track(*left, *right, steps);
+      if (tr) {
+        motion_interval = entry.t - tracked_t;
+        tracked_t = entry.t;
+      }
       if (!tr) {
         f.state = kStateSkipped;
         f.note = tr.message();

@@ -1,9 +1,11 @@
 #include "engine/tracking/tracking_controller.h"
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/tracking/coarse_supervisor.h"
@@ -161,7 +163,21 @@ void TrackingController::correctAgainstReference(const cv::Mat& left, const cv::
   }
 }
 
-Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const cv::Mat& right_in) {
+namespace {
+
+// The motion m scaled to `steps` of its interval: rotation angle times steps about the same axis,
+// translation times steps (the screw's first order: at the conveyor's <= 0.5 deg per frame the
+// difference from composing m twice is (R - I) t, ~0.1 mm).
+RigidTransform scaledMotion(const RigidTransform& m, double steps) {
+  if (steps == 1.0 || !std::isfinite(steps) || steps < 0.0) return m;
+  const Eigen::AngleAxisd aa(m.R);
+  return {Eigen::AngleAxisd(aa.angle() * steps, aa.axis()).toRotationMatrix(), m.t * steps};
+}
+
+}  // namespace
+
+Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const cv::Mat& right_in,
+                                                 double motion_steps) {
   auto left = checkFrame(left_in, rig_.left, "left");
   if (!left) return left.error();
   auto right = checkFrame(right_in, rig_.right, "right");
@@ -174,10 +190,11 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
 
   // Where the previous inter-frame motion puts the MFs now (LK start and coarse fallback).
   std::vector<Vec2> predicted[2];
+  const RigidTransform step = scaledMotion(last_.motion, motion_steps);
   if (options_.supervision && last_.motion_valid) {
     for (auto& p : predicted) p.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      const Vec3 X = last_.motion.apply(last_.mf_3d.col(long(i)));
+      const Vec3 X = step.apply(last_.mf_3d.col(long(i)));
       predicted[0][i] = projectLeft(rig_, X);
       predicted[1][i] = projectRight(rig_, X);
     }
@@ -242,7 +259,7 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
     // An MF that cannot be triangulated keeps the place the previous motion gives it.
     for (size_t i = 0; i < n; ++i) {
       if (set.mf_3d.col(long(i)).allFinite()) continue;
-      const Vec3 X = last_.motion.apply(last_.mf_3d.col(long(i)));
+      const Vec3 X = step.apply(last_.mf_3d.col(long(i)));
       set.mf_3d.col(long(i)) = X;
       set.mf_left[i] = projectLeft(rig_, X);
       set.mf_right[i] = projectRight(rig_, X);

@@ -56,7 +56,11 @@ class TrackingController {
                                              const TrackingOptions& options = {});
 
   // One stereo frame. Fails (and leaves the state untouched) on an empty or wrong-size frame.
-  Expected<TrackedFrame> track(const cv::Mat& left, const cv::Mat& right);
+  Expected<TrackedFrame> track(const cv::Mat& left, const cv::Mat& right) { return track(left, right, 1.0); }
+  // The same, with the time since the last tracked frame in units of the last motion's interval
+  // (the previous inter-frame motion predicts the MFs scaled by it: 2 after a dropped or a
+  // repeated frame, 0.5 on the frame after that; 1 for a steady frame rate).
+  Expected<TrackedFrame> track(const cv::Mat& left, const cv::Mat& right, double motion_steps);
 
   const TrackedFrame& last() const { return last_; }
   const TrackingOptions& options() const { return options_; }

@@ -24,6 +24,11 @@ panelmark_test(test_setup_blur_sim
   SOURCES test_setup_blur_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# A repeated frame while tracking (door-all seed 12, the whole travel): kept, not tracked.
+panelmark_test(test_repeated_frame_sim
+  SOURCES test_repeated_frame_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
 # Object detection on simulator arrivals: the criterion frame (door-clean) and the arrival rule
 # for a turned, closer panel (door-rotated); renders its own 12-frame datasets.
 panelmark_test(test_detection_sim

@@ -1,0 +1,78 @@
+// A repeated frame (the camera delivers its predecessor's pixels again; docs/dataset.md) during
+// tracking, on the station simulator's door-all at seed 12 (the whole travel, 21 frames at
+// 0.5 Hz: robot, people, lighting; the repeat is frame 12, the pixels of frame 11). Tracking the
+// repeat made the tracker's previous inter-frame motion the identity, the next frame shows two
+// periods of conveyor travel (22 px), and LK, started from the identity prediction with 6 of 10
+// MFs visible, lost the panel for the rest of the run (visible MF max 44 px). Now the repeat keeps
+// the previous frame's MFs with an identity motion (event frame_repeated) and is not tracked, and
+// the frame after a gap is predicted by the last motion scaled to the time since.
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "engine/dataset/dataset.h"
+#include "engine/dataset/truth.h"
+#include "engine/tracking/evaluation.h"
+#include "engine/tracking/track_pipeline.h"
+#include "tests/engine/tracking/sim_test_support.h"
+
+namespace pm {
+namespace {
+
+TEST(RepeatedFrameSim, DoorAllKeepsThePanelAcrossARepeatedFrame) {
+  if (std::system((test::panelmarkBinary() + " sim --list > /dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << "panelmark sim not available";
+  namespace fs = std::filesystem;
+  const char* keep = std::getenv("PANELMARK_SIM_DIR");
+  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_repeated_" + std::to_string(::getpid()))) /
+                       "door-all_s12_full";
+  if (!fs::exists(dir / "station.json")) {
+    fs::create_directories(dir.parent_path());
+    const std::string cmd = test::panelmarkBinary() + " sim --scenario door-all --seed 12 --quiet --out " +
+                            dir.string() + " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+  auto ds = openDataset(dir.string());
+  auto truth = openTruth(dir.string());
+  ASSERT_TRUE(ds.ok() && truth.ok());
+  auto init = test::setupFromDataset(*ds);
+  ASSERT_TRUE(init.ok()) << init.message();
+  auto run = runTrackPipeline(*ds, *init, TrackPipelineOptions{});
+  ASSERT_TRUE(run.ok()) << run.message();
+  ASSERT_TRUE(run->detected_frame.has_value());
+
+  // The repeat, after detection: the previous frame's MFs, an identity motion, the event.
+  int repeated = -1;
+  for (const TruthFrame& f : truth->frames)
+    if (f.repeated) repeated = f.index;
+  ASSERT_GT(repeated, *run->detected_frame) << "the render's repeat is no longer inside the tracked frames";
+  const TrackFrameResult& r = run->frames[size_t(repeated)];
+  const TrackFrameResult& p = run->frames[size_t(repeated - 1)];
+  ASSERT_EQ(r.state, kStateTracking);
+  bool event = false;
+  for (const auto& e : r.events) event = event || e.kind == "frame_repeated";
+  EXPECT_TRUE(event);
+  ASSERT_EQ(r.mf_left.size(), p.mf_left.size());
+  for (size_t i = 0; i < r.mf_left.size(); ++i) {
+    EXPECT_EQ(r.mf_left[i], p.mf_left[i]);
+    EXPECT_EQ(r.mf_right[i], p.mf_right[i]);
+  }
+  EXPECT_TRUE(r.motion_valid);
+  EXPECT_EQ(r.motion.t, Vec3::Zero());
+
+  // Issue 5's bar for the disturbed scenarios: visible MFs within 2.5 px, hidden within 4 px.
+  auto e = evaluateTrackResult(*run, *truth);
+  ASSERT_TRUE(e.ok()) << e.message();
+  std::printf("[ measure ] door-all seed 12: visible max %.2f px, hidden max %.2f px, translation RMSE %.2f mm\n",
+              e->both.visible.max_norm, e->both.hidden.max_norm, e->translation.rmse_norm * 1e3);
+  EXPECT_LE(e->both.visible.max_norm, 2.5);
+  EXPECT_LE(e->both.hidden.max_norm, 4.0);
+}
+
+}  // namespace
+}  // namespace pm
