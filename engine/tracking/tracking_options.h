@@ -131,16 +131,16 @@ struct FineSupervisionOptions {
   // (chi-square <= start_fusion_chi2). At the set-up's viewpoint (every scenario but a turned
   // arrival: predicted 0.26 px < 0.38) the model stays the set-up's, bit for bit.
   bool start_fusion = true;
-  int start_fusion_passes = 3;
+  int start_fusion_passes = 3;  // fuse, refit the pose, fuse again from the set-up cloud: 3 rounds
   // Noise of the two estimates per view and of their disparity (px), measured against truth on
   // the door, seeds 1-3 and 4-5 of issue 5's scenarios (270 set-up MF views, 240 visible start
   // MF views, `panelmark track --no-supervision`): set-up 0.27 per view, 0.195 disparity (Z 3.7
   // mm RMS); start frame (re-initialization) 0.38 and 0.36 (Z 6.7 mm). The per-view errors are
   // mostly common to both views (the disparity errs less than sqrt 2 x one view).
-  double start_fusion_setup_view_sigma_px = 0.27;
-  double start_fusion_setup_disparity_sigma_px = 0.2;
-  double start_fusion_start_view_sigma_px = 0.38;
-  double start_fusion_start_disparity_sigma_px = 0.36;
+  double start_fusion_setup_view_sigma_px = 0.27;       // set-up MF, per view (px)
+  double start_fusion_setup_disparity_sigma_px = 0.2;   // set-up MF, disparity (px)
+  double start_fusion_start_view_sigma_px = 0.38;       // start-frame MF, per view (px)
+  double start_fusion_start_disparity_sigma_px = 0.36;  // start-frame MF, disparity (px)
   // Chi-square, 3 degrees of freedom, 0.1 % false-alarm rate (the level of the brightness
   // check): a re-initialization disturbed by an occluder (door-robot seed 3 MF 3: 41 mm of
   // depth, chi2 58) keeps its set-up point.
