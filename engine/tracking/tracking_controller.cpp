@@ -180,7 +180,7 @@ std::array<std::vector<bool>, 2> TrackingController::correctAgainstReference(con
                                                                              std::vector<SupervisionEvent>& events) const {
   const ReferenceRegistrationOptions& o = options_.reference;
   const double gain = referenceFusionGain(o.lk_step_sigma_px, o.match_sigma_px);
-  // Both views or neither (h-drift): triangulated with the other view's extrapolation, a one-view
+  // Both views or neither: triangulated with the other view's extrapolation, a one-view
   // correction moves the disparity (1 px is ~19 mm of depth at 3.1 m); an MF re-emerging in one
   // view only snapped alone (door-all 10 fps s1, frame 234: 2.7 px). The exception
   // (ReferenceRegistrationOptions::one_view_matches) is an MF LK measured in one view only, when

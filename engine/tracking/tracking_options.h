@@ -202,7 +202,7 @@ struct ReferenceRegistrationOptions {
   // (fine.fit_one_view_mfs); without the match it does not count: LK alone, in one view, follows
   // an occluder's edge as readily as the MF (door-all 10 fps seed 2, frame 205: three MFs hidden
   // in CamR tracked 2-5 px off onto the person). Off, or without fine.fit_one_view_mfs
-  // (and image_space_fit, fit_measured_only): both views or neither (h-drift), since a one-view
+  // (and image_space_fit, fit_measured_only): both views or neither, since a one-view
   // correction of an MF triangulated with the other view's extrapolation moves its disparity
   // (1 px is ~19 mm of depth at 3.1 m). MFs LK measured in both views, or in neither (one
   // re-emerging beside an occluder matches ~1 px off, test_tracking_controller), stay both or
