@@ -1,25 +1,16 @@
 #include "engine/tracking/setup_depth_fusion.h"
 
+#include <cmath>
+
 #include <Eigen/Dense>
 
+#include "engine/tracking/start_model_fusion.h"
+
 namespace pm {
-namespace {
-
-// d(projectIdeal(x)) / dx for a pinhole camera with matrix K, point x in its frame.
-Eigen::Matrix<double, 2, 3> pinholeJacobian(const Mat3& K, const Vec3& x) {
-  const double iz = 1.0 / x.z();
-  Eigen::Matrix<double, 2, 3> dn;  // normalized coordinates
-  dn << iz, 0.0, -x.x() * iz * iz, 0.0, iz, -x.y() * iz * iz;
-  return K.topLeftCorner<2, 2>() * dn;
-}
-
-}  // namespace
 
 Mat3 stereoPointInformation(const StereoRig& rig, const Vec3& x, double sigma_px) {
-  const Vec3 xl = rig.right_to_left.apply(x);
-  const Eigen::Matrix<double, 2, 3> jr = pinholeJacobian(rig.right.K, x);
-  const Eigen::Matrix<double, 2, 3> jl = pinholeJacobian(rig.left.K, xl) * rig.right_to_left.R;
-  return (jr.transpose() * jr + jl.transpose() * jl) / (sigma_px * sigma_px);
+  // Independent errors in the four coordinates: no common part, disparity sqrt(2) x the view's.
+  return stereoPointInformation(rig, x, StereoPointNoise{sigma_px, std::sqrt(2.0) * sigma_px});
 }
 
 Vec3 fuseWithSetupPoint(const StereoRig& rig, const Vec3& measured, double measured_sigma_px, const Vec3& setup,
