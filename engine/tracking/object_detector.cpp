@@ -268,7 +268,14 @@ Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv
     d.consensus = trajectory_.add(t, d.offset[0].mf_offset, d.offset[0].mf_matched, d.offset[1].mf_offset,
                                   d.offset[1].mf_matched);
   d.approach = trajectory_.predict(t);
-  const double period = t - last_t_;  // NaN on the first frame
+  // The frame period: the shortest interval between processed frames so far (NaN on the first
+  // frame). A dropped frame lengthens one interval, but the next frame still comes one period
+  // later: door-all seed 1 dropped the frame at 16 s, and with the 4 s gap as the period, frame 8
+  // (18 s) counted as nearest a closest approach predicted at 19.0 s (within half of 4 s) and fired
+  // a frame early, 16 px off instead of 9 (20 s: 15 px).
+  const double interval = t - last_t_;
+  if (interval > 0.0 && !(interval >= period_)) period_ = interval;
+  const double period = period_;
   last_t_ = t;
   // Re-initialization registers the init frames from the MFs it sees: with more than half of them
   // hidden (door-all at its closest approach: 4 of 10 MFs visible in CamR) it misplaces the

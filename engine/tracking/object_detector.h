@@ -122,6 +122,7 @@ class ArrivalDetector {
   ObjectDetector detector_;
   ArrivalTrajectory trajectory_;
   double last_t_ = std::numeric_limits<double>::quiet_NaN();
+  double period_ = std::numeric_limits<double>::quiet_NaN();  // shortest interval seen: the frame period
   // Smallest arrival-camera offset of the frames with the panel in the search window (px).
   double closest_present_px_ = std::numeric_limits<double>::infinity();
   bool movedAway(const PanelOffset& arrival_view) const;
