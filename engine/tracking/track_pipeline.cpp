@@ -29,8 +29,7 @@ void takeTracked(TrackFrameResult& f, const TrackedFrame& tr) {
 // repeated frame has its predecessor's pixels").
 bool samePixels(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.type() != b.type() || a.empty()) return false;
-  const cv::Mat ra = a.reshape(1), rb = b.reshape(1);
-  return cv::countNonZero(ra != rb) == 0;
+  return cv::norm(a, b, cv::NORM_INF) == 0.0;  // no per-frame difference mask allocated
 }
 
 }  // namespace
