@@ -13,6 +13,7 @@ namespace pm::sim {
 namespace {
 
 constexpr float kFar = 1e4f;
+constexpr uint64_t kJitterStream = 0x5A3B1E7ull;  // the supersampling jitter's hash stream
 
 void parallelRows(int rows, int threads, const std::function<void(int)>& fn) {
   threads = std::max(1, threads);
@@ -81,7 +82,15 @@ void renderRegion(const ViewRenderer& vr, const std::vector<V3>& centre_dirs, co
         double sum = 0;
         for (int sy = 0; sy < n; ++sy)
           for (int sx = 0; sx < n; ++sx) {
-            const double px = x - 0.5 + (sx + 0.5) / n, py = y - 0.5 + (sy + 0.5) / n;
+            double jx = 0.5, jy = 0.5;
+            if (opt.jitter) {
+              // Deterministic per pixel and cell (frames and thread counts give the same image).
+              const uint64_t key = hashKey(kJitterStream, static_cast<uint64_t>(y), static_cast<uint64_t>(x),
+                                           static_cast<uint64_t>(sy * n + sx));
+              jx = uniform01(key);
+              jy = uniform01(key ^ 0x9E3779B97F4A7C15ull);
+            }
+            const double px = x - 0.5 + (sx + jx) / n, py = y - 0.5 + (sy + jy) / n;
             sum += trace(objects, vr.pixelRay(px, py), light, patch, fb(x, y)).value;
           }
         value = static_cast<float>(sum / (n * n));
@@ -108,7 +117,9 @@ ViewRenderer::ViewRenderer(const PinholeCamera& camera, const RigidTransform& ca
   std::vector<PlacedObject> placed;
   for (const auto& o : background) placed.push_back(place(o));
   background_ = cv::Mat(H, W, CV_32F, cv::Scalar(0));
-  renderRegion(*this, centre_dirs_, origin_, placed, background_light, {}, cv::Mat(), {0, 0, W, H}, options_,
+  RenderOptions bg = options_;
+  bg.supersample = options_.background_supersample;
+  renderRegion(*this, centre_dirs_, origin_, placed, background_light, {}, cv::Mat(), {0, 0, W, H}, bg,
                background_, nullptr);
 }
 

@@ -2,9 +2,9 @@
 // Renders what one calibrated camera sees. Every pixel's ray comes from PinholeCamera::ray of
 // that (distorted) pixel, so the images obey the calibration exactly, lens distortion included:
 // a scene point X appears at camera.project(X). Pixels whose centre ray and neighbours hit the
-// same surface with similar shade take one sample; others are supersampled on a stratified
-// 4x4 grid (anti-aliased edges, corners kept where the geometry puts them). The static
-// background is rendered once and reused behind the moving objects.
+// same surface with similar shade take one sample; others are supersampled on a jittered
+// stratified 12x12 grid (anti-aliased edges, corners kept where the geometry puts them). The
+// static background is rendered once and reused behind the moving objects.
 
 #include <vector>
 
@@ -17,7 +17,21 @@
 namespace pm::sim {
 
 struct RenderOptions {
-  int supersample = 4;          // n x n samples in pixels that need them
+  // n x n samples in pixels that need them, one per cell of an n x n grid, each jittered within
+  // its cell by a hash of (pixel, cell). A pixel is the integral of the irradiance over its area;
+  // a regular grid estimates it with an error that is the same in every pixel an edge of a given
+  // slope crosses (0, 45, 90 deg: the door's bevel edges and mitres), so it shifts whole edges
+  // by up to 1/(2n) px, differently in each view. cornerSubPix's x-disparity error on the door's
+  // 8 window MFs, noise-free, against truth (tests/engine/sim/test_corner_rendering.cpp):
+  // regular 4x4 (the former default) 0.132 px RMS, regular 8x8 0.083, regular 16x16 0.044
+  // (converged: 32x32 gives 0.044 too, cornerSubPix's own bias); jittered 8x8 0.065, 10x10 0.056,
+  // 12x12 0.043. 12x12 is the smallest jittered grid at the converged figure.
+  int supersample = 12;
+  bool jitter = true;
+  // The static background (rendered once per view, then shown where moving objects are not):
+  // its texture edges carry no MF (the panel's silhouette against it is drawn in the moving
+  // objects' pass, at `supersample`), so it keeps the cheaper 4x4 grid.
+  int background_supersample = 4;
   float aa_threshold = 3.0f;    // grey-level difference to a neighbour that triggers supersampling
   int threads = 2;              // rows are split over threads; results do not depend on it
 };
