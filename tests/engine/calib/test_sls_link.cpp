@@ -276,15 +276,14 @@ TEST(SlsLink, DoorAllTruthMfsWithPixelNoise) {
   // MFs the transferred MFs meet the acceptance (seeds 1-3: z 1.67 / 1.15 / 0.76 mm).
   EXPECT_LT(acc->sls_mfs.rmse.maxCoeff(), 0.003);
   EXPECT_LT(acc_sls->transferred.rmse.maxCoeff(), 0.003);
-  // Issue 6's acceptance: transferred MFs within 3 mm RMSE per axis of the truth. Met in X and
-  // Y (seeds 1-7: x <= 0.57, y <= 0.42 mm). NOT met in Z on every seed (seeds 1-7: 2.26, 2.69,
-  // 3.45, 4.02, 2.21, 3.34, 1.63 mm): the link inherits the rigid part of the SSPME MFs' error
-  // (3.3-5.6 mm RMSE in Z: 0.17-0.28 px of disparity error at 3.1 m, 0.14 px of it a bias present
-  // without image noise; docs/calibration.md). So Z is checked at the measured level (worst
-  // seed + 25 %), and the link must not be worse in Z than the SSPME MFs it is fed.
+  // Issue 6's acceptance: transferred MFs within 3 mm RMSE per axis of the truth. Door-all seeds
+  // 1-7: x <= 0.52, y <= 0.33, z 1.73 / 2.46 / 2.11 / 2.07 / 1.46 / 1.16 / 1.68 mm. Z missed on
+  // seeds 3, 4 (3.33 / 3.05 mm) until the simulator's regular 4x4 supersampling grid, which put
+  // a 0.13 px bias into the SSPME MFs' disparity, was replaced (docs/calibration.md, "Root
+  // cause"). The link must also not be worse in Z than the SSPME MFs it is fed.
   EXPECT_LT(acc->transferred.rmse.x(), 0.003);
   EXPECT_LT(acc->transferred.rmse.y(), 0.003);
-  EXPECT_LT(acc->transferred.rmse.z(), 0.005);
+  EXPECT_LT(acc->transferred.rmse.z(), 0.003);
   EXPECT_LT(acc->transferred.rmse.z(), acc->sspme_mfs.rmse.z());
   fs::remove_all(dir);
 }
