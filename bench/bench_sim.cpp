@@ -13,6 +13,13 @@ namespace {
 using namespace pm;
 using namespace pm::sim;
 
+// The renderer's default options (the grid the datasets are rendered with), on `threads` threads.
+RenderOptions withThreads(int threads) {
+  RenderOptions o;
+  o.threads = threads;
+  return o;
+}
+
 struct Fixture {
   StereoRig rig = defaultSspmeRig();
   PanelModel door = makePanel("door");
@@ -20,7 +27,7 @@ struct Fixture {
   RenderOptions opt;
   ViewRenderer view;
   Fixture(int threads)
-      : opt{4, 3.0f, threads}, view(rig.right, RigidTransform::identity(), stationBackground(1.0), light, opt) {}
+      : opt{withThreads(threads)}, view(rig.right, RigidTransform::identity(), stationBackground(1.0), light, opt) {}
   std::vector<Object> scene(bool occluders) const {
     Object panel;
     panel.shape = Shape::Mesh;
