@@ -14,6 +14,11 @@ panelmark_test(test_setup
     test_setup_sim.cpp
   LIBS pm_engine pm_db
   LABELS engine)
+# Rigid consensus of re-initialization matches with a prior motion (synthetic, no render).
+panelmark_test(test_rigid_consensus
+  SOURCES test_rigid_consensus.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
 # Sub-pixel bias of MF refinement (cornerSubPix, edge intersection) on synthetic corners and the
 # simulator's door and fender (renders its own noise-free and noisy datasets).
 panelmark_test(test_mf_corner_bias
