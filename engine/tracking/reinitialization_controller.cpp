@@ -357,7 +357,10 @@ bool consensusRegistration(const InitializationData& init, const StereoRig& rig,
         else { m2.right[i] = lm.points[0]; m2.valid_right[i] = lm.valid[0]; }
       }
     }
-    RigidConsensus rc2 = fitRigidConsensus(rig, init.mf_3d, m2, cp);
+    // The motion the search was centred on is one of the hypotheses: with a few MFs hidden in
+    // each view the new matches may hold no stereo triple and too few for a well-posed PnP in
+    // either view, and a worse motion from those must not replace one they agree with.
+    RigidConsensus rc2 = fitRigidConsensus(rig, init.mf_3d, m2, cp, {rc.motion});
     if (!rc2.found) break;
     rc = rc2;
     m = m2;

@@ -123,7 +123,7 @@ RigidTransform refine(const StereoRig& rig, const Points3& X, const StereoMfMatc
 }  // namespace
 
 RigidConsensus fitRigidConsensus(const StereoRig& rig, const Points3& X, const StereoMfMatches& m,
-                                 const RigidConsensusParams& p) {
+                                 const RigidConsensusParams& p, const std::vector<RigidTransform>& prior) {
   const int n = static_cast<int>(X.cols());
   RigidConsensus out;
   out.inlier_left.assign(n, false);
@@ -147,6 +147,13 @@ RigidConsensus fitRigidConsensus(const StereoRig& rig, const Points3& X, const S
   int valid = 0;
   for (int i = 0; i < n; ++i) valid += (m.valid_left[i] ? 1 : 0) + (m.valid_right[i] ? 1 : 0);
   const auto done = [&] { return p.stop_when_all_agree && best.inliers >= valid; };
+  for (const RigidTransform& M : prior) {
+    const Score s = score(rig, X, m, M, p.inlier_px);
+    if (s.inliers > best.inliers || (s.inliers == best.inliers && s.cost < best.cost)) {
+      best = s;
+      best_m = M;
+    }
+  }
   // Every triple of stereo-matched MFs (10 MFs: 120 triples; 40 MFs: 9880, still < 1 ms each).
   for (int a = 0; a < k && !done(); ++a)
     for (int b = a + 1; b < k && !done(); ++b)

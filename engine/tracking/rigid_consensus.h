@@ -38,9 +38,13 @@ struct RigidConsensus {
   double rms_px = 0.0;                           // reprojection RMS over the inliers
 };
 
-// init_3d: the set-up's MFs (CamR, metres), one column per MF.
+// init_3d: the set-up's MFs (CamR, metres), one column per MF. `prior` motions (e.g. the motion
+// whose predictions the matches were searched around) are scored as hypotheses too: matches found
+// around a motion's predictions must be able to confirm it even when too few MFs are matched in
+// both views for a triple, or in one view for a well-posed PnP (a few MFs hidden in each view).
 RigidConsensus fitRigidConsensus(const StereoRig& rig, const Points3& init_3d,
-                                 const StereoMfMatches& matches, const RigidConsensusParams& params);
+                                 const StereoMfMatches& matches, const RigidConsensusParams& params,
+                                 const std::vector<RigidTransform>& prior = {});
 
 // Gauss-Newton of the reprojection error of the VALID matches from `motion`; robust_px > 0
 // weights each (MF, view) residual by Cauchy's 1 / (1 + (e / robust_px)^2) (re-weighted each step).
