@@ -31,11 +31,25 @@ struct Observation {
 
 }  // namespace
 
+Matrix6 anchorJacobian(const RigidTransform& pose, const Vec3& anchor) {
+  Matrix6 B = Matrix6::Identity();
+  B.block<3, 3>(3, 0) = -skew(pose.apply(anchor));  // w x Y = -[Y]x w
+  return B;
+}
+
+Eigen::Matrix<double, 6, 1> priorError(const RigidTransform& pose, const PosePrior& prior) {
+  const Eigen::AngleAxisd aa(Mat3(pose.R * prior.predicted.R.transpose()));
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = aa.angle() * aa.axis();
+  e.tail<3>() = pose.apply(prior.anchor) - prior.predicted.apply(prior.anchor);
+  return e;
+}
+
 PoseRefinement refinePoseByReprojection(const StereoRig& rig, const Points3& reference,
                                         const std::vector<Vec2>& mf_left,
                                         const std::vector<Vec2>& mf_right, const PoseObservations& used,
                                         const RigidTransform& initial,
-                                        const PoseRefinementOptions& o) {
+                                        const PoseRefinementOptions& o, const PosePrior* prior) {
   const std::vector<Vec2>* mf[2] = {&mf_left, &mf_right};
   std::vector<Observation> obs;
   std::vector<int> distinct;
@@ -51,9 +65,10 @@ PoseRefinement refinePoseByReprojection(const StereoRig& rig, const Points3& ref
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
 
   RigidTransform pose = initial;
+  Matrix6 information = Matrix6::Zero();
   if (distinct.size() >= 3) {
     for (int it = 0; it < o.max_iterations; ++it) {
-      Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+      Matrix6 H = Matrix6::Zero();
       Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
       for (const Observation& ob : obs) {
         const Vec3 X = reference.col(ob.mf);
@@ -72,6 +87,12 @@ PoseRefinement refinePoseByReprojection(const StereoRig& rig, const Points3& ref
         H += w * J.transpose() * J;
         g += w * J.transpose() * e;
       }
+      information = H;
+      if (prior) {  // the prior's residual e(pose) + B d, weighted by its information
+        const Matrix6 B = anchorJacobian(pose, prior->anchor);
+        H += B.transpose() * prior->information * B;
+        g += B.transpose() * prior->information * priorError(pose, *prior);
+      }
       const Eigen::Matrix<double, 6, 1> step = H.ldlt().solve(-g);
       if (!step.allFinite()) break;
       pose = updated(pose, step);
@@ -80,7 +101,7 @@ PoseRefinement refinePoseByReprojection(const StereoRig& rig, const Points3& ref
   }
   const size_t n = size_t(reference.cols());
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  PoseRefinement out{pose, std::vector<double>(n, kInf), std::vector<double>(n, kInf),
+  PoseRefinement out{pose, information, std::vector<double>(n, kInf), std::vector<double>(n, kInf),
                      std::vector<double>(n, kInf), 0.0};
   std::vector<double>* res[2] = {&out.residual_left_px, &out.residual_right_px};
   for (size_t k = 0; k < n; ++k) {

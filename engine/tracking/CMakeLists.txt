@@ -12,6 +12,7 @@ target_sources(pm_engine PRIVATE
   silhouette_corner_refinement.cpp
   silhouette_edge_run.cpp
   topology_buffers.cpp
+  motion_prior.cpp
   lk_registration.cpp
   coarse_gate.cpp
   signature_patch.cpp

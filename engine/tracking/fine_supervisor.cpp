@@ -38,7 +38,7 @@ bool finite3(const Points3& p, long i) { return p.col(i).allFinite(); }
 // judged, on that view only (its other position is coarse supervision's extrapolation).
 std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineReference& ref,
                                                const MfSet& set, const FineSupervisionOptions& o,
-                                               FineOutcome& out) {
+                                               FineOutcome& out, const PosePrior* prior) {
   const long n = ref.cloud.cols();
   const bool per_view = o.fit_measured_only && set.measured_left.size() == size_t(n) &&
                         set.measured_right.size() == size_t(n);
@@ -85,7 +85,7 @@ std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineR
     return p;
   };
   auto refine = [&](const std::vector<int>& mfs, const RigidTransform& from) {
-    return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, observations(mfs), from, po);
+    return refinePoseByReprojection(rig, ref.cloud, set.mf_left, set.mf_right, observations(mfs), from, po, prior);
   };
   // The model's miss of MF i in the views that judge it.
   auto judged = [&](const PoseRefinement& r, long i) {
@@ -105,8 +105,9 @@ std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineR
   };
   // The final fit on `fit_on`, unless `from` was already refined on exactly those MFs.
   auto finalFit = [&](const std::vector<int>& fit_on, const PoseRefinement& from, const std::vector<int>& from_set) {
-    if (fit_on == from_set) return from.reference_to_current;
-    return refine(fit_on, from.reference_to_current).reference_to_current;
+    const PoseRefinement r = fit_on == from_set ? from : refine(fit_on, from.reference_to_current);
+    out.information = r.information;
+    return r.reference_to_current;
   };
   const PoseRefinement all = refine(candidates, *arun);
   std::vector<int> good = classify(all);
@@ -160,12 +161,13 @@ std::optional<RigidTransform> evaluateInImages(const StereoRig& rig, const FineR
 
 // One evaluation of steps 1-4; returns the fit when the good set passes.
 std::optional<RigidTransform> evaluate(const StereoRig& rig, const FineReference& ref, const MfSet& set,
-                                       const FineSupervisionOptions& o, FineOutcome& out) {
+                                       const FineSupervisionOptions& o, FineOutcome& out, const PosePrior* prior) {
   ++out.passes;
   const long n = ref.cloud.cols();
   out.residual.assign(size_t(n), std::numeric_limits<double>::infinity());
   out.drifted.assign(size_t(n), true);
-  if (o.image_space_fit) return evaluateInImages(rig, ref, set, o, out);
+  out.information = Matrix6::Zero();
+  if (o.image_space_fit) return evaluateInImages(rig, ref, set, o, out, prior);
   auto r = displacementResiduals(ref, set.mf_3d);
   if (!r) return std::nullopt;
   out.residual = *r;
@@ -271,7 +273,7 @@ FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReferen
                           const TopologyBuffers& topology_left,
                           const TopologyBuffers& topology_right, const cv::Mat& current_left,
                           const cv::Mat& current_right, const TrackingOptions& options, MfSet& set,
-                          std::vector<SupervisionEvent>& events) {
+                          std::vector<SupervisionEvent>& events, const PosePrior* prior) {
   const FineSupervisionOptions& o = options.fine;
   FineOutcome out;
   const size_t n = size_t(ref.cloud.cols());
@@ -298,7 +300,7 @@ FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReferen
     out.path = path;
   };
 
-  if (auto fit = evaluate(rig, ref, set, o, out)) {
+  if (auto fit = evaluate(rig, ref, set, o, out, prior)) {
     finish(*fit, "fit");
     return out;
   }
@@ -318,7 +320,7 @@ FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReferen
       set.mf_right[k] = relativeTo(right0, topology_right, best, int(k));
     }
     remeasure();
-    if (auto fit = evaluate(rig, ref, set, o, out)) {
+    if (auto fit = evaluate(rig, ref, set, o, out, prior)) {
       finish(*fit, "fit_after_replenish");
       return out;
     }

@@ -20,6 +20,7 @@
 
 #include "engine/core/expected.h"
 #include "engine/geometry/normalization.h"
+#include "engine/geometry/pose_refinement.h"
 #include "engine/geometry/stereo_rig.h"
 #include "engine/tracking/events.h"
 #include "engine/tracking/initialization_data.h"
@@ -65,14 +66,18 @@ struct FineOutcome {
   int passes = 0;                  // residual evaluations (1, 2)
   std::string path;                // "fit", "fit_after_replenish", "vnc", "skipped"
   std::optional<RigidTransform> reference_to_current;  // the fit, when one was made
+  // image_space_fit: the image observations' information about the fit (PoseRefinement::
+  // information, prior excluded), zero when no fit was made.
+  Matrix6 information = Matrix6::Zero();
 };
 
 // `current_left/right` are the grey frames (for VNC); `topology_*` the buffers of the previous
-// frame (for replenishment). Events are appended.
+// frame (for replenishment). Events are appended. `prior` (optional; image_space_fit only) joins
+// every re-projection fit of the pose (TrackingOptions::motion_prior).
 FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReference& ref,
                           const TopologyBuffers& topology_left,
                           const TopologyBuffers& topology_right, const cv::Mat& current_left,
                           const cv::Mat& current_right, const TrackingOptions& options, MfSet& set,
-                          std::vector<SupervisionEvent>& events);
+                          std::vector<SupervisionEvent>& events, const PosePrior* prior = nullptr);
 
 }  // namespace pm

@@ -160,7 +160,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
               << (rp ? std::to_string(rp->stereo_pose_sigma_px) + " px" : rp.message());
           if (rp && rp->stereo_pose_sigma_px < re->stereo_pose_sigma_px) {
             auto c = start(previous->left, previous->right, *rp);
-            Expected<TrackedFrame> tr = c ? c->track(*left, *right) : Expected<TrackedFrame>(c.error());
+            Expected<TrackedFrame> tr = c ? c->track(*left, *right, 1.0, entry.t - previous->t) : Expected<TrackedFrame>(c.error());
             // The tracked MFs must agree with what this frame verified itself, its MFs matched in
             // both views, within the coarse supervision's +-2 px (5.4.1): a first tracked frame
             // has no previous motion to fall back on, and LK can lose the panel there. With fewer
@@ -218,7 +218,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
       if (!controller && det && !det->detected()) previous = HeldFrame{entry.index, *left, *right, entry.t};
     } else {
       const double steps = motion_interval > 0.0 && entry.t > tracked_t ? (entry.t - tracked_t) / motion_interval : 1.0;
-      auto tr = controller->track(*left, *right, steps);
+      auto tr = controller->track(*left, *right, steps, entry.t > tracked_t ? entry.t - tracked_t : std::numeric_limits<double>::quiet_NaN());
       if (tr) {
         motion_interval = entry.t - tracked_t;
         tracked_t = entry.t;

@@ -152,6 +152,9 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
         }
     c.last_.events.insert(c.last_.events.end(), events.begin(), events.end());
     c.last_.fine_path = fine.path;
+    c.motion_prior_ = MotionPrior(c.reference_.cloud.rowwise().mean(), options.motion_prior);
+    if (fine.reference_to_current)
+      c.motion_prior_.record(kNaN, *fine.reference_to_current, fine.information, nullptr);
     // A fused MF's set-up window was seen from that other viewpoint too (bevel faces foreshortened
     // and lit differently): its reference window is the start frame's, at the supervised start
     // position (ReferenceRegistrationOptions::start_appearance).
@@ -246,7 +249,7 @@ RigidTransform scaledMotion(const RigidTransform& m, double steps) {
 }  // namespace
 
 Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const cv::Mat& right_in,
-                                                 double motion_steps) {
+                                                 double motion_steps, double elapsed_s) {
   auto left = checkFrame(left_in, rig_.left, "left");
   if (!left) return left.error();
   auto right = checkFrame(right_in, rig_.right, "right");
@@ -345,9 +348,29 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
         (v == 0 ? set.measured_left : set.measured_right)[i] =
             coarse.view[v].measured[i] &&
             (coarse.view[1 - v].measured[i] || (registered[v].size() == n && registered[v][i]));
+    const std::optional<PosePrior> prior = motion_prior_.predict(elapsed_s);
     FineOutcome fine = superviseFine(rig_, F_, reference_, topology_[0], topology_[1], *left,
-                                     *right, options_, set, out.events);
+                                     *right, options_, set, out.events, prior ? &*prior : nullptr);
     out.fine_path = fine.path;
+    if (fine.reference_to_current && !fine.information.isZero(0.0)) {
+      if (prior) {
+        // Where the prior outweighs the MFs (some pose direction the measurements hardly fix),
+        // the decision is shown: its share there and how far the pose sits from the prediction.
+        const MotionPrior::Share sh = MotionPrior::share(*prior, *fine.reference_to_current, fine.information);
+        const Eigen::Matrix<double, 6, 1> e = priorError(*fine.reference_to_current, *prior);
+        char detail[160];
+        std::snprintf(detail, sizeof detail,
+                      "prior share %.2f (min %.3f), direction rot %.2f %.2f %.2f pos %.2f %.2f %.2f; "
+                      "pose - prediction %.2f mm %.3f deg",
+                      sh.max, sh.min, sh.direction_of_max[0], sh.direction_of_max[1], sh.direction_of_max[2],
+                      sh.direction_of_max[3], sh.direction_of_max[4], sh.direction_of_max[5],
+                      e.tail<3>().norm() * 1e3, e.head<3>().norm() * 180.0 / 3.14159265358979323846);
+        out.events.push_back({"motion_prior", View::Right, -1, detail});
+      }
+      motion_prior_.record(elapsed_s, *fine.reference_to_current, fine.information, prior ? &*prior : nullptr);
+    } else {
+      motion_prior_.reset();
+    }
     topology_[0] = buildTopologyBuffers(set.mf_left);
     topology_[1] = buildTopologyBuffers(set.mf_right);
   }

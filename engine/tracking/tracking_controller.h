@@ -7,6 +7,7 @@
 // lost (NaN) for the rest of the run.
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -17,6 +18,7 @@
 #include "engine/tracking/events.h"
 #include "engine/tracking/fine_supervisor.h"
 #include "engine/tracking/lk_tracker.h"
+#include "engine/tracking/motion_prior.h"
 #include "engine/tracking/tracking_options.h"
 
 namespace pm {
@@ -61,7 +63,13 @@ class TrackingController {
   // The same, with the time since the last tracked frame in units of the last motion's interval
   // (the previous inter-frame motion predicts the MFs scaled by it: 2 after a dropped or a
   // repeated frame, 0.5 on the frame after that; 1 for a steady frame rate).
-  Expected<TrackedFrame> track(const cv::Mat& left, const cv::Mat& right, double motion_steps);
+  Expected<TrackedFrame> track(const cv::Mat& left, const cv::Mat& right, double motion_steps) {
+    return track(left, right, motion_steps, std::numeric_limits<double>::quiet_NaN());
+  }
+  // The same, with the seconds since the last tracked frame, which the motion prior needs
+  // (TrackingOptions::motion_prior; NaN = unknown: no prior on this frame, and its history
+  // restarts here).
+  Expected<TrackedFrame> track(const cv::Mat& left, const cv::Mat& right, double motion_steps, double elapsed_s);
 
   const TrackedFrame& last() const { return last_; }
   const TrackingOptions& options() const { return options_; }
@@ -86,6 +94,7 @@ class TrackingController {
   TopologyBuffers topology_[2];
   TrackedFrame last_;
   Points3 start_cloud_;  // the first frame's MFs: TrackedFrame::pose is relative to it
+  MotionPrior motion_prior_;  // the fitted poses of the last frames (options.motion_prior)
   // MFs whose reference window is the start frame's (ReferenceRegistrationOptions::start_appearance):
   // the start frames and the supervised start MFs per view.
   std::vector<bool> start_appearance_;

@@ -210,6 +210,42 @@ struct ReferenceRegistrationOptions {
   bool one_view_matches = true;
 };
 
+// Our addition: a constant-velocity prior on the fine fit's pose (pose_refinement.h PosePrior).
+// Thesis 6.4.2 predicts the panel from its last inter-frame motion because the sled moves at a
+// relatively constant speed after acceleration and before deceleration, like a real conveyor
+// (SPEC: a trapezoidal speed profile, straight, turned or curved). Where an occluder leaves few
+// MFs measured in both views the image residuals fix the panel's depth and tilt poorly (door-all
+// seed 12 frame 14: 4 MFs in both views, the pose 11.8 mm too deep); the prior holds those
+// directions, and in the directions the MFs fix it is outweighed (Gaussian fusion: its share
+// of the estimate is its information over the sum, per direction).
+// The prediction: the screw motion between the last fitted pose and the one velocity_frames fits
+// earlier, scaled to the elapsed time, applied to the last pose. Its covariance: the two poses'
+// posterior covariances carried by the extrapolation, plus the process noise below, a standard
+// deviation that grows linearly with the time since the last fitted pose.
+struct MotionPriorOptions {
+  bool enabled = true;  // supervised mode with image_space_fit only; needs the frames' capture times
+  // A longer baseline averages the poses' noise out of the velocity (var ~ (1 + 1/N)^2 + 1/N^2
+  // times one pose's, against 5 for N = 1) but lags a speed ramp by ~N/2 frame periods.
+  int velocity_frames = 3;
+  // One image residual's standard deviation: turns the fit's J^T J (px^2) into an information.
+  // ~0.35 px RMS, a good MF's model miss (FineSupervisionOptions::image_drift_px's comment).
+  double image_sigma_px = 0.35;
+  // Along the panel's path: the sled's speed changes at its ramps (SPEC: up to 2.2 cm/s reached
+  // in 4 s, ~5.5 mm/s^2), which the velocity, estimated ~velocity_frames / 2 periods back,
+  // misses by a few mm/s at 0.5 Hz. The MFs fix this direction well (lateral to the cameras).
+  double along_sigma_mm_per_s = 10.0;
+  // Across the path: the rail guides the sled; only a change of its curvature (SPEC: curved
+  // sections) or vibration moves the panel off the extrapolated path.
+  double across_sigma_mm_per_s = 1.0;
+  // Rotation: a straight or turned sled does not rotate the panel and a curve turns it at a
+  // constant rate (its angle over its length); a speed ramp on a 30 deg curve changes that rate
+  // by up to ~0.8 deg/s in 4 s, which a velocity estimated ~1.5 periods back misses by ~0.3
+  // deg/s. Measured on door-clean seed 1 (every MF in both views): 0.1 deg/s moved MFs by up to
+  // 0.76 mm against no prior, 0.3 deg/s by 0.46 mm (the prior's share in the tilt/depth
+  // direction 0.45 -> 0.3), with the same door-all results (seeds 4, 5, 6, 12).
+  double rotation_sigma_deg_per_s = 0.3;
+};
+
 struct TrackingOptions {
   // false = plain pyramidal LK with the residual gate only (`panelmark track --no-supervision`):
   // no coarse or fine supervision, no prediction, no Sampson correction of the tracked points.
@@ -219,6 +255,7 @@ struct TrackingOptions {
   FineSupervisionOptions fine;             // fine supervision (5.4.2.2)
   VncOptions vnc;                          // VNC re-matching of drifted MFs (5.4.2.2)
   ReferenceRegistrationOptions reference;  // drift correction against the reference (our addition)
+  MotionPriorOptions motion_prior;         // constant-velocity prior on the fine fit (our addition)
   int sampson_iterations = 2;      // 5.4.2.1: Sampson's correction applied twice
   TriangulationMethod triangulation = TriangulationMethod::Linear;  // 5.2: linear (mid-point alt.)
   MotionMethod motion = MotionMethod::Arun;                         // 5.3: Arun (Kuang-Liu alt.)

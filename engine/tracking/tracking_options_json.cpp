@@ -47,8 +47,11 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReferenceRegistrationOptions, en
                                                 epsilon_px, min_zncc, max_shift_px, event_min_shift_px,
                                                 lk_step_sigma_px, match_sigma_px, start_appearance,
                                                 one_view_matches)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MotionPriorOptions, enabled, velocity_frames, image_sigma_px,
+                                                along_sigma_mm_per_s, across_sigma_mm_per_s,
+                                                rotation_sigma_deg_per_s)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackingOptions, supervision, lk, coarse, fine, vnc, reference,
-                                                sampson_iterations, triangulation, motion)
+                                                motion_prior, sampson_iterations, triangulation, motion)
 
 std::string trackingOptionsToJson(const TrackingOptions& o, int indent) {
   return nlohmann::json(o).dump(indent);
