@@ -353,17 +353,18 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
                                      *right, options_, set, out.events, prior ? &*prior : nullptr);
     out.fine_path = fine.path;
     if (fine.reference_to_current && !fine.information.isZero(0.0)) {
-      if (prior) {
-        // Where the prior outweighs the MFs (some pose direction the measurements hardly fix),
-        // the decision is shown: its share there and how far the pose sits from the prediction.
-        const MotionPrior::Share sh = MotionPrior::share(*prior, *fine.reference_to_current, fine.information);
+      // Where the prior outweighs the MFs (share > 0.5: a pose direction the measurements hardly
+      // fix), the decision is shown: its share there and how far the pose sits from the prediction.
+      const std::optional<MotionPrior::Share> sh =
+          prior ? std::optional(MotionPrior::share(*prior, *fine.reference_to_current, fine.information)) : std::nullopt;
+      if (sh && sh->max > 0.5) {
         const Eigen::Matrix<double, 6, 1> e = priorError(*fine.reference_to_current, *prior);
         char detail[160];
         std::snprintf(detail, sizeof detail,
                       "prior share %.2f (min %.3f), direction rot %.2f %.2f %.2f pos %.2f %.2f %.2f; "
                       "pose - prediction %.2f mm %.3f deg",
-                      sh.max, sh.min, sh.direction_of_max[0], sh.direction_of_max[1], sh.direction_of_max[2],
-                      sh.direction_of_max[3], sh.direction_of_max[4], sh.direction_of_max[5],
+                      sh->max, sh->min, sh->direction_of_max[0], sh->direction_of_max[1], sh->direction_of_max[2],
+                      sh->direction_of_max[3], sh->direction_of_max[4], sh->direction_of_max[5],
                       e.tail<3>().norm() * 1e3, e.head<3>().norm() * 180.0 / 3.14159265358979323846);
         out.events.push_back({"motion_prior", View::Right, -1, detail});
       }
