@@ -95,3 +95,9 @@ panelmark_test(test_start_model_fusion
   SOURCES test_start_model_fusion.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# The constant-velocity motion prior: its prediction, and its effect in the pose fit when few /
+# all MFs are measured in both views (synthetic projections, no renders).
+panelmark_test(test_motion_prior
+  SOURCES test_motion_prior.cpp
+  LIBS pm_engine
+  LABELS engine tracking)

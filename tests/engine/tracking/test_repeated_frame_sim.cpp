@@ -6,6 +6,9 @@
 // MFs visible, lost the panel for the rest of the run (visible MF max 44 px). Now the repeat keeps
 // the previous frame's MFs with an identity motion (event frame_repeated) and is not tracked, and
 // the frame after a gap is predicted by the last motion scaled to the time since.
+// The same render holds the motion prior's case (TrackingOptions::motion_prior): at frame 14 the
+// occluders leave 4 MFs measured in both views, and the fine fit alone put the panel 14 mm too
+// deep there (inter-frame translation error 13 mm into and 14 mm out of that frame).
 
 #include <cstdio>
 #include <cstdlib>
@@ -72,6 +75,21 @@ TEST(RepeatedFrameSim, DoorAllKeepsThePanelAcrossARepeatedFrame) {
               e->both.visible.max_norm, e->both.hidden.max_norm, e->translation.rmse_norm * 1e3);
   EXPECT_LE(e->both.visible.max_norm, 2.5);
   EXPECT_LE(e->both.hidden.max_norm, 4.0);
+
+  // Issue 5's inter-frame translation bar, 3 mm RMS; without the motion prior (measured on this
+  // render: 6.5 mm) it is missed.
+  TrackPipelineOptions no_prior;
+  no_prior.tracking.motion_prior.enabled = false;
+  auto plain = runTrackPipeline(*ds, *init, no_prior);
+  ASSERT_TRUE(plain.ok()) << plain.message();
+  auto ep = evaluateTrackResult(*plain, *truth);
+  ASSERT_TRUE(ep.ok()) << ep.message();
+  std::printf("[ measure ] door-all seed 12: translation RMSE %.2f mm with the motion prior, %.2f mm without; "
+              "MF 3D RMSE Z %.2f / %.2f mm\n",
+              e->translation.rmse_norm * 1e3, ep->translation.rmse_norm * 1e3, e->mf_3d.rmse[2] * 1e3,
+              ep->mf_3d.rmse[2] * 1e3);
+  EXPECT_LE(e->translation.rmse_norm, 0.003);
+  EXPECT_LE(e->mf_3d.rmse[2], 0.010);
 }
 
 }  // namespace
