@@ -56,12 +56,17 @@ void shareEdgeCorrection(RefinedMfs& left, RefinedMfs& right);
 
 // Stereo use of the corner model (our addition): cornerSubPix's blur bias at one MF is nearly the
 // same in both views and cancels in the disparity, so the model's corner is kept only for an MF
-// where it was accepted in BOTH views; where only one view accepted it, that view goes back to its
-// cornerSubPix point (corner_points) and its status becomes Unpaired. Same MFs, same order.
+// where it was accepted in BOTH views; where only one view accepted it and the other view's point
+// is a cornerSubPix corner (`*_corner_found`), the accepting view goes back to its cornerSubPix
+// point (corner_points) and its status becomes Unpaired. Where the other view found no corner in
+// its window, its point is no cornerSubPix point (the stereo match of this view's point, or the
+// click): there is no common bias to keep, and the model's corner stays (door, blur 2, seed 3,
+// MF 2: CamR had no corner, its point the LK match of CamL's model corner 1.0 px off; CamL's
+// cornerSubPix had slid 3.4 px into the wedge). Same MFs, same order.
 void keepCornerModelInBothViews(std::vector<Vec2>& left_points, std::vector<CornerModelStatus>& left_status,
-                                const std::vector<Vec2>& left_corners, std::vector<Vec2>& right_points,
-                                std::vector<CornerModelStatus>& right_status,
-                                const std::vector<Vec2>& right_corners);
+                                const std::vector<Vec2>& left_corners, const std::vector<bool>& left_corner_found,
+                                std::vector<Vec2>& right_points, std::vector<CornerModelStatus>& right_status,
+                                const std::vector<Vec2>& right_corners, const std::vector<bool>& right_corner_found);
 void keepCornerModelInBothViews(RefinedMfs& left, RefinedMfs& right);
 
 }  // namespace pm

@@ -207,8 +207,8 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
   if (!stereo) return makeError("set-up: " + stereo.message());
   rep.refined_right = stereo->refined;
   // The blur model's corner only where both views accepted it (keepCornerModelInBothViews).
-  keepCornerModelInBothViews(left.points, left.model_status, left.corner_points, stereo->right,
-                             stereo->model_status, stereo->corner_points);
+  keepCornerModelInBothViews(left.points, left.model_status, left.corner_points, left.refined, stereo->right,
+                             stereo->model_status, stereo->corner_points, stereo->refined);
   refineSilhouettes(*ir, *br, stereo->right, rep.refined_right, left.hole, o, View::Right, rep.events, sil_right,
                     &sil_left, false);
   refineSilhouettes(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events, sil_left,

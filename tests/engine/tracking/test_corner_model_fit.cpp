@@ -224,16 +224,22 @@ TEST(CornerModelFit, NoiseEstimateResolvesSmallDifferences) {
   }
 }
 
-// Stereo: the model's corner is kept only where both views accepted it.
+// Stereo: the model's corner is kept only where both views accepted it, unless the other view
+// found no corner (its point is then no cornerSubPix point whose bias the pair would share).
 TEST(CornerModelFit, StereoKeepsTheModelOnlyInBothViews) {
   RefinedMfs l, r;
-  l.points = {Vec2(1, 1), Vec2(2, 2), Vec2(3, 3)};
-  l.corner_points = {Vec2(1.5, 1), Vec2(2.5, 2), Vec2(3.5, 3)};
-  l.model_status = {CornerModelStatus::Refined, CornerModelStatus::Refined, CornerModelStatus::Sharp};
-  r.points = {Vec2(5, 1), Vec2(6, 2), Vec2(7, 3)};
-  r.corner_points = {Vec2(5.5, 1), Vec2(6.5, 2), Vec2(7.5, 3)};
-  r.model_status = {CornerModelStatus::Refined, CornerModelStatus::BadResidual, CornerModelStatus::Refined};
+  l.points = {Vec2(1, 1), Vec2(2, 2), Vec2(3, 3), Vec2(4, 4), Vec2(5, 5)};
+  l.corner_points = {Vec2(1.5, 1), Vec2(2.5, 2), Vec2(3.5, 3), Vec2(4.5, 4), Vec2(5.5, 5)};
+  l.model_status = {CornerModelStatus::Refined, CornerModelStatus::Refined, CornerModelStatus::Sharp,
+                    CornerModelStatus::Refined, CornerModelStatus::NoWedge};
+  l.refined = {true, true, true, true, false};
+  r.points = {Vec2(5, 1), Vec2(6, 2), Vec2(7, 3), Vec2(8, 4), Vec2(9, 5)};
+  r.corner_points = {Vec2(5.5, 1), Vec2(6.5, 2), Vec2(7.5, 3), Vec2(8.5, 4), Vec2(9.5, 5)};
+  r.model_status = {CornerModelStatus::Refined, CornerModelStatus::BadResidual, CornerModelStatus::Refined,
+                    CornerModelStatus::NoWedge, CornerModelStatus::Refined};
+  r.refined = {true, true, true, false, true};
   r.points[1] = r.corner_points[1];
+  r.points[3] = r.corner_points[3];  // no corner: the unrefined point (the stereo match)
   keepCornerModelInBothViews(l, r);
   EXPECT_EQ(l.points[0], Vec2(1, 1));
   EXPECT_EQ(r.points[0], Vec2(5, 1));
@@ -243,6 +249,11 @@ TEST(CornerModelFit, StereoKeepsTheModelOnlyInBothViews) {
   EXPECT_EQ(l.points[2], Vec2(3, 3));
   EXPECT_EQ(r.points[2], Vec2(7.5, 3));
   EXPECT_EQ(r.model_status[2], CornerModelStatus::Unpaired);
+  // CamR found no corner at MF 3, CamL none at MF 4: the other view's model stays.
+  EXPECT_EQ(l.points[3], Vec2(4, 4));
+  EXPECT_EQ(l.model_status[3], CornerModelStatus::Refined);
+  EXPECT_EQ(r.points[4], Vec2(9, 5));
+  EXPECT_EQ(r.model_status[4], CornerModelStatus::Refined);
 }
 
 // The options are panel-type settings (on by default at set-up, off at re-initialization).

@@ -5,6 +5,12 @@
 // both views (CamL 7.7 px, CamR 6.2 px off, Z 31 mm); CamR's MF 6 likewise ("no wedge" from a
 // point 4.9 px off). The model is now retried from the MF's window centre (the click in CamL,
 // the stereo match in CamR): CornerModelOptions::retry_from_window_centre_px.
+// On the new-simulator render MF 2 failed at 3.27 px in CamL: CamR found no corner (its point the
+// LK match of CamL's model corner, whose model fit there was no wedge), so the pairing rule sent
+// CamL back to cornerSubPix, 3.4 px inside the wedge; the rule now pairs only with a cornerSubPix
+// point (keepCornerModelInBothViews): 0.73 / 1.13 px. One seed: at seeds 2 and 6 (blur 2) a few
+// MFs are still beyond 2.5 px (seed 2 MF 9, a handle-pocket corner fitted 3.8 px off in both
+// views; seed 6 MFs 1 and 7 in CamR, model too far / low contrast from cornerSubPix 5-7 px off).
 
 #include <cstdio>
 #include <cstdlib>
