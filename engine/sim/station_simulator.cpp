@@ -134,6 +134,8 @@ Expected<SimulationSummary> simulateDataset(const SimulationRequest& req) {
   const PanelModel panel = makePanel(p.panel_type);
   ConveyorProfile conveyor{p.speed_cm_s / 100.0, p.ramp_s};
   const int frames = req.frames > 0 ? req.frames : static_cast<int>(std::floor(conveyor.duration() * p.fps)) + 1;
+  if (req.start < 0 || req.start > 100000) return makeError("--start " + std::to_string(req.start) + ": must be 0..100000");
+  if (req.start > 0 && p.frame_faults) return makeError("--start cannot be combined with frames.faults");
   // Camera triggers: one is lost (dropped) and one delivered twice (repeated) with frames.faults.
   std::vector<long> captures;
   int dropped_after = -1, repeated_index = -1;
@@ -142,7 +144,7 @@ Expected<SimulationSummary> simulateDataset(const SimulationRequest& req) {
     dropped_after = 1 + static_cast<int>(f.uniform() * (frames / 2 - 1));
     repeated_index = frames / 2 + 1 + static_cast<int>(f.uniform() * (frames / 2 - 2));
   }
-  for (long c = 0; static_cast<int>(captures.size()) < frames; ++c) {
+  for (long c = req.start; static_cast<int>(captures.size()) < frames; ++c) {
     if (dropped_after >= 0 && c == dropped_after + 1) continue;  // lost
     captures.push_back(c);
   }
@@ -268,20 +270,23 @@ Expected<SimulationSummary> simulateDataset(const SimulationRequest& req) {
     }
 
   // The SLS station: the same panel, static, closer, in another pose; defects in SLS-left.
-  say("rendering the SLS view");
+  say(req.sls_images ? "rendering the SLS view" : "the SLS view's truth (no images: --no-sls)");
   {
     const RigidTransform sls_right_pose{
         (Eigen::AngleAxisd(7 * M_PI / 180, Vec3::UnitY()) * Eigen::AngleAxisd(-4 * M_PI / 180, Vec3::UnitX()))
             .toRotationMatrix(),
         Vec3(-0.02, 0.01, 1.45)};
-    const StereoRenderer slsr(sls, stationBackground(0.45), nominal, ropt);
-    const std::vector<Object> objs = {panelObject(panel, sls_right_pose)};
-    for (View v : {View::Left, View::Right}) {
-      const RenderedView rv = slsr.view(v).render(objs, nominal, {});
-      if (auto s = saveView(tmp + "/sls/" + frameFileName(0, v),
-                            finishImage(rv.radiance, p.blur_sigma, p.noise_sigma, hashKey(seed, kStageSls, 0, static_cast<uint64_t>(v))));
-          !s)
-        return s.error();
+    if (req.sls_images) {
+      const StereoRenderer slsr(sls, stationBackground(0.45), nominal, ropt);
+      const std::vector<Object> objs = {panelObject(panel, sls_right_pose)};
+      for (View v : {View::Left, View::Right}) {
+        const RenderedView rv = slsr.view(v).render(objs, nominal, {});
+        if (auto s = saveView(tmp + "/sls/" + frameFileName(0, v),
+                              finishImage(rv.radiance, p.blur_sigma, p.noise_sigma,
+                                          hashKey(seed, kStageSls, 0, static_cast<uint64_t>(v))));
+            !s)
+          return s.error();
+      }
     }
     // Truth in the SLS left frame (the frame the upstream detector reports in).
     const RigidTransform panel_to_sls_left = sls.right_to_left * sls_right_pose;

@@ -18,9 +18,19 @@ struct SimulationRequest {
   std::string out_dir;                 // must not exist, or be an empty folder
   unsigned seed = 1;
   int frames = 0;                      // 0 = the whole 54 cm of travel at the scenario's fps
+  // The first `start` camera triggers are not rendered: frame j of the dataset is frame start + j
+  // of the same render from trigger 0 (same pose, time, noise and occluders; byte-identical
+  // images), except that frame 0's truth motion is the identity. For a test that needs only a
+  // late frame (re-initialization at the init pose, trigger 10 at 0.5 Hz). Not with frames.faults.
+  int start = 0;
   double fps = 0;                      // 0 = the scenario's (after --set)
   std::vector<std::pair<std::string, std::string>> settings;  // --set key=value, in order
   int threads = 2;                     // rendering threads; the output does not depend on it
+  // The SLS station's two 1392x1040 images (sls/000000_{L,R}.png) are ~60% of a short render
+  // (1-12 frames). false: they are not rendered; the rest of sls/ (clicks, defects) and
+  // truth/sls.json are written as always, so a dataset for set-up, detection or tracking is
+  // complete without them (tests render this way).
+  bool sls_images = true;
   std::function<void(const std::string&)> progress;          // one line per stage, may be empty
 };
 

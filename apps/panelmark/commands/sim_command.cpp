@@ -57,12 +57,18 @@ int runSim(const Args& a) {
   r.out_dir = a.get("out");
   r.seed = static_cast<unsigned>(*seed);
   r.frames = static_cast<int>(frames);
+  if (a.has("start")) {
+    auto k = a.integer("start");
+    if (!k || *k < 0) return usageError(kPath, k ? "--start must be >= 0" : k.message());
+    r.start = static_cast<int>(*k);
+  }
   if (a.has("fps")) {
     auto f = a.number("fps");
     if (!f) return usageError(kPath, f.message());
     r.fps = *f;
   }
   r.settings = settings;
+  r.sls_images = !a.has("no-sls");
   // Bad scenario names, keys and values are usage errors (exit 2), found before rendering.
   if (auto p = sim::resolveParameters(r); !p) return usageError(kPath, p.message());
   if (!a.has("quiet")) r.progress = [](const std::string& s) { std::cerr << "sim: " << s << "\n"; };
@@ -98,8 +104,10 @@ Command makeSimCommand() {
                   {"out", "DIR", "dataset folder to create (must not exist or be empty)"},
                   {"seed", "N", "random seed (noise, clicks, people)", false, false, "1"},
                   {"frames", "N", "number of frame pairs (calib-*: views) [default: the whole 54 cm of travel]"},
+                  {"start", "K", "skip the first K camera triggers: frame 0 is trigger K (t = K / fps)"},
                   {"fps", "F", "frame rate, 0.5 .. 30 Hz [default: the scenario's]"},
                   {"set", "KEY=VALUE", "override one scenario parameter", true},
+                  {"no-sls", "", "do not render the SLS images (sls/000000_{L,R}.png); truth and clicks are kept"},
                   {"quiet", "", "no progress on stderr"}},
       .details = keys + "\nSee docs/simulator.md for their meaning and ranges.",
       .run = runSim};

@@ -26,7 +26,8 @@ const fs::path& root() {
 }
 
 std::string render(const std::string& name, const std::string& scenario, unsigned seed, int frames, int threads,
-                   std::vector<std::pair<std::string, std::string>> settings = {}) {
+                   std::vector<std::pair<std::string, std::string>> settings = {}, bool sls_images = true,
+                   int start = 0) {
   const fs::path dir = root() / name;
   if (fs::exists(dir)) return dir.string();
   SimulationRequest r;
@@ -36,6 +37,8 @@ std::string render(const std::string& name, const std::string& scenario, unsigne
   r.frames = frames;
   r.threads = threads;
   r.settings = std::move(settings);
+  r.sls_images = sls_images;
+  r.start = start;
   auto s = simulateDataset(r);
   EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.message());
   return dir.string();
@@ -54,7 +57,8 @@ class Simulator : public ::testing::Test {
 TEST_F(Simulator, SameSeedGivesByteIdenticalFilesWhateverTheThreadCount) {
   const std::string a = render("clean_s1", "door-clean", 1, 3, 2);
   const std::string b = render("clean_s1_t1", "door-clean", 1, 3, 1);
-  const std::string c = render("clean_s2", "door-clean", 2, 3, 2);
+  // Seed 2 only has to differ: without the SLS images (1392x1040, most of a 3-frame render).
+  const std::string c = render("clean_s2", "door-clean", 2, 3, 2, {}, false);
   int files = 0, differing = 0;
   for (const auto& e : fs::recursive_directory_iterator(a)) {
     if (!e.is_regular_file()) continue;
@@ -62,12 +66,27 @@ TEST_F(Simulator, SameSeedGivesByteIdenticalFilesWhateverTheThreadCount) {
     ASSERT_TRUE(fs::exists(fs::path(b) / rel)) << rel;
     EXPECT_EQ(slurp(e.path()), slurp(fs::path(b) / rel)) << rel;
     ++files;
-    if (rel.extension() == ".png" && slurp(e.path()) != slurp(fs::path(c) / rel)) ++differing;
+    if (rel.extension() == ".png" && fs::exists(fs::path(c) / rel) && slurp(e.path()) != slurp(fs::path(c) / rel))
+      ++differing;
   }
   EXPECT_GT(files, 25);
-  // Every image carries seed-dependent noise (masks and calibration do not).
-  EXPECT_GE(differing, 3 * 2 + 2 + 3 * 2 + 2);
+  // Every image carries seed-dependent noise (masks and calibration do not): background, init
+  // and frames (c has no SLS images).
+  EXPECT_GE(differing, 3 * 2 + 2 + 3 * 2);
+  EXPECT_FALSE(fs::exists(fs::path(c) / "sls" / "000000_L.png"));  // --no-sls
+  EXPECT_TRUE(fs::exists(fs::path(c) / "sls" / "mf_clicks.json"));
   EXPECT_NE(slurp(fs::path(a) / "init/mf_clicks.json"), slurp(fs::path(c) / "init/mf_clicks.json"));
+  // --start 2 --frames 1: the third frame of the same render, byte for byte (image and mask).
+  const std::string d = render("clean_s1_start2", "door-clean", 1, 1, 2, {}, false, 2);
+  for (const char* f : {"frames/000000_L.png", "frames/000000_R.png", "truth/masks/000000_L.png"}) {
+    const std::string full = std::string(f).replace(std::string(f).find("000000"), 6, "000002");
+    EXPECT_EQ(slurp(fs::path(d) / f), slurp(fs::path(a) / full)) << f;
+  }
+  auto td = openTruth(d), ta = openTruth(a);
+  ASSERT_TRUE(td.ok() && ta.ok());
+  ASSERT_EQ(td->frames.size(), 1u);
+  EXPECT_DOUBLE_EQ(td->frames[0].t, ta->frames[2].t);
+  EXPECT_TRUE(td->frames[0].pose.mf_left[0].isApprox(ta->frames[2].pose.mf_left[0]));
   // No temporary folder is left behind.
   for (const auto& e : fs::directory_iterator(root()))
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
