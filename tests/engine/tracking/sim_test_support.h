@@ -9,6 +9,7 @@
 
 #include "engine/dataset/dataset.h"
 #include "engine/tracking/setup_controller.h"
+#include "tests/engine/sim/render_cache.h"
 
 namespace pm::test {
 
@@ -17,24 +18,31 @@ inline std::string panelmarkBinary() {
   return (bin ? std::string(bin) : std::string("build/bin")) + "/panelmark";
 }
 
-// Renders `scenario` with `sim_args` (e.g. "--set panel.yaw_deg=15") into <cache>/<label>_f<frames>
-// once; the cache is a per-process temporary folder named after `tag`, or PANELMARK_SIM_DIR
-// (opt-in, for iterating on the estimator; re-render after any simulator change). Empty string
-// when the simulator fails. PANELMARK_SIM_SEED=N renders with another noise seed.
-inline std::string renderSim(const std::string& tag, const std::string& label, const std::string& scenario,
-                             const std::string& sim_args, int frames) {
+// Renders `scenario` with `sim_args` (e.g. "--set panel.yaw_deg=15") and --no-sls (no test of
+// the estimator reads the SLS images) once per build, shared by every test process
+// (render_cache.h; `tag`, the name of the former per-process folder, is unused). PANELMARK_SIM_DIR=DIR renders into
+// DIR/<label>_f<frames> instead (opt-in, for iterating on the estimator; re-render after any
+// simulator change). Empty string when the simulator fails. PANELMARK_SIM_SEED=N renders with
+// another noise seed; `frames` 0 is the whole travel; `fixed_seed` > 0 renders with that seed whatever PANELMARK_SIM_SEED says.
+inline std::string renderSim([[maybe_unused]] const std::string& tag, const std::string& label, const std::string& scenario,
+                             const std::string& sim_args, int frames, int fixed_seed = 0) {
   namespace fs = std::filesystem;
-  const char* keep = std::getenv("PANELMARK_SIM_DIR");
-  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / (tag + "_" + std::to_string(::getpid()))) /
-                       (label + "_f" + std::to_string(frames));
-  if (fs::exists(dir / "station.json")) return dir.string();
-  fs::create_directories(dir.parent_path());
-  const char* seed = std::getenv("PANELMARK_SIM_SEED");
-  const std::string cmd = panelmarkBinary() + " sim --scenario " + scenario + " --quiet" +
-                          (seed ? std::string(" --seed ") + seed : std::string()) + " --frames " +
-                          std::to_string(frames) + " " + sim_args + " --out " + dir.string() + " > /dev/null 2>&1";
-  if (std::system(cmd.c_str()) != 0) return {};
-  return dir.string();
+  const char* env_seed = std::getenv("PANELMARK_SIM_SEED");
+  const std::string seed = fixed_seed > 0 ? std::to_string(fixed_seed) : env_seed ? std::string(env_seed) : "";
+  const std::string args = " sim --scenario " + scenario + " --quiet --no-sls" +
+                           (seed.empty() ? std::string() : " --seed " + seed) +
+                           (frames > 0 ? " --frames " + std::to_string(frames) : std::string()) + " " + sim_args;
+  const auto render = [&](const std::string& dir) {
+    return std::system((panelmarkBinary() + args + " --out " + dir + " > /dev/null 2>&1").c_str()) == 0;
+  };
+  if (const char* keep = std::getenv("PANELMARK_SIM_DIR")) {
+    const fs::path dir = fs::path(keep) / (label + (fixed_seed > 0 ? "_s" + seed : "") + "_f" + std::to_string(frames));
+    if (fs::exists(dir / "station.json")) return dir.string();
+    fs::create_directories(dir.parent_path());
+    return render(dir.string()) ? dir.string() : std::string();
+  }
+  return sharedRender(renderCacheRoot(panelmarkBinary()) / renderKey(label + "_f" + std::to_string(frames), args),
+                      render);
 }
 
 // The panel-type set-up on a dataset's init frames and clicks, with `options`.

@@ -54,15 +54,7 @@ struct DetectionRun {
 // A render at a fixed seed (the arrival below was found at seed 3; PANELMARK_SIM_SEED is ignored).
 std::string renderSeeded(const std::string& label, const std::string& scenario, const std::string& args, int frames,
                          int seed) {
-  const char* keep = std::getenv("PANELMARK_SIM_DIR");
-  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_detect_sim_" + std::to_string(::getpid()))) /
-                       (label + "_s" + std::to_string(seed) + "_f" + std::to_string(frames));
-  if (fs::exists(dir / "station.json")) return dir.string();
-  fs::create_directories(dir.parent_path());
-  const std::string cmd = panelmark() + " sim --scenario " + scenario + " --quiet --seed " + std::to_string(seed) +
-                          " --frames " + std::to_string(frames) + " " + args + " --out " + dir.string() +
-                          " > /dev/null 2>&1";
-  return std::system(cmd.c_str()) == 0 ? dir.string() : std::string();
+  return test::renderSim("pm_detect_sim", label, scenario, args, frames, seed);
 }
 
 DetectionRun detect(const std::string& scenario, const std::string& args = "", int frames = 12,

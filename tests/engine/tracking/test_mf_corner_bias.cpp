@@ -34,6 +34,7 @@
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/panel_type_config.h"
 #include "engine/tracking/stereo_corner_refinement.h"
+#include "tests/engine/sim/render_cache.h"
 
 namespace pm {
 namespace {
@@ -244,29 +245,25 @@ TEST(CornerEdgeRefinement, SharedCorrectionMovesBothViewsAlike) {
 
 // ---------------------------------------------------------------- the simulator's panels
 
-const fs::path& renderRoot() {
-  static const fs::path p = [] {
-    const char* keep = std::getenv("PM_CORNER_DIR");
-    return keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_corner_bias_" + std::to_string(::getpid()));
-  }();
-  return p;
-}
-
 // The whole travel at the scenario's 0.5 Hz (panel 27 cm upstream .. 27 cm downstream): the
-// MFs seen from the whole range of viewing angles of a sequence.
+// MFs seen from the whole range of viewing angles of a sequence. Rendered in-process without the
+// SLS images, once per build of this binary and shared by its test processes (render_cache.h), or
+// into PM_CORNER_DIR (opt-in, kept).
 std::string render(const std::string& name, const std::string& scenario,
                    std::vector<std::pair<std::string, std::string>> settings) {
-  const fs::path dir = renderRoot() / name;
-  if (fs::exists(dir / "station.json")) return dir.string();
-  fs::create_directories(renderRoot());
-  sim::SimulationRequest r;
-  r.scenario = scenario;
-  r.out_dir = dir.string();
-  r.seed = 1;
-  r.settings = std::move(settings);
-  auto s = sim::simulateDataset(r);
-  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.message());
-  return s.ok() ? dir.string() : std::string();
+  const auto make = [&](const std::string& dir) {
+    sim::SimulationRequest r;
+    r.scenario = scenario;
+    r.out_dir = dir;
+    r.seed = 1;
+    r.settings = settings;
+    r.sls_images = false;
+    auto s = sim::simulateDataset(r);
+    EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.message());
+    return s.ok();
+  };
+  if (const char* keep = std::getenv("PM_CORNER_DIR")) return test::sharedRender(fs::path(keep) / name, make);
+  return test::sharedRender(test::renderCacheRoot(fs::read_symlink("/proc/self/exe").string()) / name, make);
 }
 
 struct PanelErrors {
@@ -379,12 +376,7 @@ void printPanel(const std::string& label, const PanelErrors& p) {
   std::printf("\n");
 }
 
-class MfCornerBias : public ::testing::Test {
- protected:
-  static void TearDownTestSuite() {
-    if (!std::getenv("PM_CORNER_DIR")) fs::remove_all(renderRoot());
-  }
-};
+class MfCornerBias : public ::testing::Test {};
 
 // The door's 8 window-flange MFs are bevel corners (the skin meets two sloping bands that meet
 // each other along the mitre crease; one band often has the skin's shade, which leaves a 45 deg

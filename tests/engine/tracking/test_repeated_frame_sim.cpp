@@ -27,18 +27,11 @@ namespace {
 TEST(RepeatedFrameSim, DoorAllKeepsThePanelAcrossARepeatedFrame) {
   if (std::system((test::panelmarkBinary() + " sim --list > /dev/null 2>&1").c_str()) != 0)
     GTEST_SKIP() << "panelmark sim not available";
-  namespace fs = std::filesystem;
-  const char* keep = std::getenv("PANELMARK_SIM_DIR");
-  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_repeated_" + std::to_string(::getpid()))) /
-                       "door-all_s12_full";
-  if (!fs::exists(dir / "station.json")) {
-    fs::create_directories(dir.parent_path());
-    const std::string cmd = test::panelmarkBinary() + " sim --scenario door-all --seed 12 --quiet --out " +
-                            dir.string() + " > /dev/null 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  }
-  auto ds = openDataset(dir.string());
-  auto truth = openTruth(dir.string());
+  // The whole travel (frames 0 = the scenario's default count).
+  const std::string dir = test::renderSim("pm_repeated", "door-all", "door-all", "", 0, 12);
+  ASSERT_FALSE(dir.empty()) << "render failed";
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
   ASSERT_TRUE(ds.ok() && truth.ok());
   auto init = test::setupFromDataset(*ds);
   ASSERT_TRUE(init.ok()) << init.message();

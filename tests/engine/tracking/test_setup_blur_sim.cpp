@@ -27,18 +27,10 @@ namespace {
 TEST(SetupBlurSim, EveryDoorMfWithinTheCornerModelsBoundUnderBlur2) {
   if (std::system((test::panelmarkBinary() + " sim --list > /dev/null 2>&1").c_str()) != 0)
     GTEST_SKIP() << "panelmark sim not available";
-  namespace fs = std::filesystem;
-  const char* keep = std::getenv("PANELMARK_SIM_DIR");
-  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_setup_blur_" + std::to_string(::getpid()))) /
-                       "door-clean-blur2_s3_f1";
-  if (!fs::exists(dir / "station.json")) {
-    fs::create_directories(dir.parent_path());
-    const std::string cmd = test::panelmarkBinary() + " sim --scenario door-clean --seed 3 --frames 1 --quiet " +
-                            "--set blur.sigma=2 --out " + dir.string() + " > /dev/null 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  }
-  auto ds = openDataset(dir.string());
-  auto truth = openTruth(dir.string());
+  const std::string dir = test::renderSim("pm_setup_blur", "door-clean-blur2", "door-clean", "--set blur.sigma=2", 1, 3);
+  ASSERT_FALSE(dir.empty()) << "render failed";
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
   ASSERT_TRUE(ds.ok() && truth.ok());
   auto rep = test::setupReportFromDataset(*ds);
   ASSERT_TRUE(rep.ok()) << rep.message();

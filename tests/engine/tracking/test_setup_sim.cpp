@@ -172,11 +172,18 @@ struct Arrival {
   PointErrors setup_left, setup_right;
 };
 
+// Re-initialization runs on the frame where the conveyor is at the init position: trigger 10
+// (t = 20 s at 0.5 Hz). Only that trigger is rendered (--start 10 --frames 1: the same images as
+// frame 10 of a render from trigger 0; set-up needs only the init and background frames), a
+// quarter of the 11-frame render's CPU time.
+constexpr int kInitTrigger = 10;
+
 Arrival arrival(double yaw, double dz_cm, const std::string& name) {
   char sets[128];
-  std::snprintf(sets, sizeof sets, "--set panel.yaw_deg=%g --set panel.offset_z_cm=%g", yaw, dz_cm);
+  std::snprintf(sets, sizeof sets, "--start %d --set panel.yaw_deg=%g --set panel.offset_z_cm=%g", kInitTrigger, yaw,
+                dz_cm);
   Arrival a;
-  const std::string dir = render(name, sets, 11);
+  const std::string dir = render(name + "_start10", sets, 1);
   if (dir.empty()) return a;
   auto ds = openDataset(dir);
   auto truth = openTruth(dir);
@@ -198,10 +205,10 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
   ASSERT_TRUE(a.init.has_value()) << name << ": render, dataset or set-up failed";
   const Dataset& ds = *a.ds;
   const InitializationData& init = *a.init;
-  // Re-initialize at the frame where the conveyor is at the init position (frame 10) and
-  // measure the error both against truth and against the init MFs mapped by truth's motion
-  // (the latter cancels the set-up's own offset from truth).
-  const int k = 10;
+  // Re-initialize at the frame where the conveyor is at the init position (trigger 10, the
+  // dataset's frame 0) and measure the error both against truth and against the init MFs mapped
+  // by truth's motion (the latter cancels the set-up's own offset from truth).
+  const int k = 0;
   auto l = ds.loadFrame(k, View::Left), r = ds.loadFrame(k, View::Right);
   ASSERT_TRUE(l.ok() && r.ok());
   // PANELMARK_REINIT_BASELINE=1: the pipeline without the per-MF local search (LK from the
@@ -261,8 +268,8 @@ void reinitAt(double yaw, double dz_cm, double* worst) {
     EXPECT_FALSE(re->predicted_left[i] || re->predicted_right[i]) << name << ": MF " << i << " is fully visible";
 }
 
-// Default: the four corners of the arrival range and its centre (5 small datasets, ~1 min with
-// the renders); PANELMARK_FULL_GRID=1: the whole theta_Y x dz grid (15 datasets, a few minutes).
+// Default: the four corners of the arrival range and its centre (5 one-frame datasets, ~7 s of
+// CPU each to render); PANELMARK_FULL_GRID=1: the whole theta_Y x dz grid (15 datasets, a few minutes).
 TEST_F(SimAcceptance, ReinitializationOverTheArrivalRange) {
   double worst = 0.0;
   // PANELMARK_REINIT_ONLY="yaw,dz" (diagnostics): that one arrival only.
@@ -289,7 +296,7 @@ TEST_F(SimAcceptance, ReinitializationWithMfsHidden) {
   Arrival a = arrival(15.0, 0.0, "yaw+15_dz+0");
   ASSERT_TRUE(a.init.has_value()) << "render, dataset or set-up failed";
   const InitializationData& init = *a.init;
-  const int k = 10;
+  const int k = 0;  // trigger 10, the init position
   auto l = a.ds->loadFrame(k, View::Left), r = a.ds->loadFrame(k, View::Right);
   ASSERT_TRUE(l.ok() && r.ok());
   const auto& tf = a.truth->frames[k];
