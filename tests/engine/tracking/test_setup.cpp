@@ -226,6 +226,59 @@ TEST(ObjectDetection, ArrivalCameraIsConfigurable) {
   EXPECT_FALSE(r->left.processed);
 }
 
+// The arrival rule's frame period is the shortest interval between the frames processed so far,
+// not the last one (object_detector.cpp): a dropped frame lengthens one interval, but the next
+// frame still comes one period later. A turned, closer arrival (15 deg, 20 cm: no frame within
+// 10 px, so the rule fires on the predicted closest approach) at 0.75 cm/s (the simulator's
+// conveyor range is 0.5-2.2), frames every 2 s, the true closest approach t_min between two
+// frames, 1.5 s after the one before it and 0.5 s before the next, and the frame before that one
+// lost. With the 4 s gap as the period the frame 1.5 s early lies within half a period of the
+// predicted minimum and fires; with the 2 s period it waits for the frame nearest t_min. The
+// turned panel's consensus holds 4 of 10 MFs in CamL there, so the wait for a well-seen frame
+// (arrival_min_matched_fraction 0.5) would hide the period: 0.3 here, the 3 MFs of a consensus.
+TEST(ObjectDetection, ADroppedFrameDoesNotDoubleTheArrivalRulesFramePeriod) {
+  auto& f = fixture();
+  DetectionOptions o;
+  o.arrival_min_matched_fraction = 0.3;
+  auto det = ObjectDetector::create(setupData(), o);
+  ASSERT_TRUE(det.ok()) << det.message();
+  ASSERT_TRUE(det->options().arrival_rule);
+  ArrivalDetector arrival(std::move(*det));
+  constexpr double kSpeed = 0.0075;  // m/s
+  const StereoRig& rig = f.scene.rig();
+  const RigidTransform to_model = test::SetupScene::initPose().inverse();
+  // Worst MF distance from its init position in either view with the panel at travel dx (truth).
+  auto worstAt = [&](double dx) {
+    const RigidTransform pose = test::SetupScene::arrivalPose(15.0, -0.20, dx);
+    double worst = 0;
+    for (int i = 0; i < 10; ++i) {
+      const Vec3 X = pose.apply(to_model.apply(f.init.mf_3d.col(i)));
+      worst = std::max({worst, (rig.left.project(rig.right_to_left.apply(X)) - f.init.mf_left[i]).norm(),
+                        (rig.right.project(X) - f.init.mf_right[i]).norm()});
+    }
+    return worst;
+  };
+  double dx_min = 0, worst_min = 1e9;
+  for (double dx = -0.1; dx <= 0.1; dx += 0.0005)
+    if (worstAt(dx) < worst_min) { worst_min = worstAt(dx); dx_min = dx; }
+  ASSERT_GT(worst_min, 10.0) << "the arrival must not meet the 10 px criterion (the rule would fire on it)";
+  // Time 0 at the closest approach; the frame after the gap at -1.5 s, the nearest at +0.5 s.
+  std::vector<double> times;
+  for (int j = 8; j >= 2; --j) times.push_back(-1.5 - 2.0 * j);
+  for (int j = 0; j <= 4; ++j) times.push_back(-1.5 + 2.0 * j);  // (-3.5 s is lost)
+  double fired_t = std::nan("");
+  for (double t : times) {
+    const auto fr = f.scene.render(test::SetupScene::arrivalPose(15.0, -0.20, dx_min + kSpeed * t));
+    auto d = arrival.process(fr.left, fr.right, 100.0 + t);
+    ASSERT_TRUE(d.ok()) << d.message();
+    std::printf("arrival t %+5.1f s: worst MF %5.1f px, %s%s\n", t, worstAt(dx_min + kSpeed * t),
+                describeArrival(*d).c_str(), d->detected() ? "  FIRED" : "");
+    if (d->detected() && std::isnan(fired_t)) fired_t = t;
+  }
+  EXPECT_DOUBLE_EQ(fired_t, 0.5) << "fired at t_min " << std::showpos << fired_t
+                                 << " s; the frame nearest the closest approach is at t_min +0.5 s";
+}
+
 TEST(Reinitialization, MfsWithin06PxRmsOverTheArrivalGrid) {
   auto& f = fixture();
   const auto& init = setupData();
