@@ -11,6 +11,7 @@ target_sources(pm_engine PRIVATE
   noise_estimate.cpp
   silhouette_corner_refinement.cpp
   silhouette_edge_run.cpp
+  silhouette_rematch.cpp
   topology_buffers.cpp
   lk_registration.cpp
   coarse_gate.cpp

@@ -9,6 +9,7 @@
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/signature_patch.h"
 #include "engine/tracking/silhouette_edge_run.h"
+#include "engine/tracking/silhouette_rematch.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/stereo_initialization.h"
 #include "engine/tracking/topology_buffers.h"
@@ -122,49 +123,6 @@ void refineSilhouetteRuns(const cv::Mat& grey, const cv::Mat& background, std::v
     results[i] = best;
     points[i] = best.vertex;
     if (i < refined.size()) refined[i] = true;
-  }
-}
-
-// A silhouette MF refined in CamL whose CamR position came from the topology (its LK match was
-// rejected and nothing refined the replenished point): LK's residual is no test of such a match,
-// since most of the window is background at another depth, whose parallax differs from the
-// panel's (fender seed 2: residual 690 and 1016 on seeds 2 and 1 against the gate's 350 while the
-// match was 0.3-3.5 px from truth). The MF is matched again by LK from CamL's refined vertex and
-// the match is kept under the same geometric test as stereo_restore_epipolar_px's: CamR's
-// silhouette fit (disk guided by CamL's, or edge runs seeded by it) must converge there, on
-// CamL's epipolar line within stereo_restore_epipolar_px.
-void rematchSilhouettesInRight(const StereoRig& rig, const cv::Mat& il, const cv::Mat& ir, const cv::Mat& br,
-                               const std::vector<Vec2>& left, std::vector<Vec2>& right,
-                               const std::vector<bool>& lk_valid, std::vector<bool>& refined_right,
-                               const std::vector<HoleCentreResult>& holes,
-                               const std::vector<SilhouetteCornerResult>& sil_left,
-                               std::vector<SilhouetteCornerResult>& sil_right, const SetupOptions& o,
-                               std::vector<SupervisionEvent>& events) {
-  if (o.stereo_restore_epipolar_px <= 0 || !o.silhouette.enabled) return;
-  const double half = o.refinement.window_px / 2.0;
-  const double noise = estimateNoiseSigma(ir(mfRoi(right, o.refinement.roi_reserve_px, ir.size())));
-  const Mat3 F = rig.fundamental();
-  for (size_t i = 0; i < left.size() && i < right.size(); ++i) {
-    if (lk_valid[i] || refined_right[i]) continue;
-    if (i < holes.size() && holes[i].status == HoleCentreStatus::Refined) continue;
-    if (i >= sil_left.size() || sil_left[i].status != SilhouetteCornerStatus::Refined) continue;
-    const LkMatches m = trackLk(il, ir, {left[i]}, o.stereo_lk);
-    if (!m.points[0].allFinite() || !rig.right.contains(m.points[0])) continue;
-    SilhouetteCornerResult r =
-        refineSilhouetteCorner(ir, br, m.points[0], half, noise, o.silhouette, false, &sil_left[i]);
-    if (r.status != SilhouetteCornerStatus::Refined && o.silhouette_run.enabled)
-      r = refineSilhouetteEdgeRun(ir, br, m.points[0], half, noise, o.silhouette, o.silhouette_run, false,
-                                  sil_left[i].normal_rad, sil_left[i].blur_px);
-    if (r.status != SilhouetteCornerStatus::Refined) continue;
-    const auto d = epipolarDistances(F, rig.left.undistort(left[i]), rig.right.undistort(r.vertex));
-    if (d.right_px > o.stereo_restore_epipolar_px) continue;
-    std::ostringstream s;
-    s << "silhouette MF matched again from CamL's vertex: moved " << (r.vertex - right[i]).norm()
-      << " px from the topology's position, " << d.right_px << " px from the epipolar line";
-    events.push_back({"silhouette_rematched", View::Right, static_cast<int>(i), s.str()});
-    right[i] = r.vertex;
-    sil_right[i] = r;
-    refined_right[i] = true;
   }
 }
 

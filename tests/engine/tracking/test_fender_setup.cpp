@@ -27,6 +27,8 @@
 #include "engine/tracking/setup_controller.h"
 #include "engine/tracking/silhouette_corner_refinement.h"
 #include "engine/tracking/silhouette_edge_run.h"
+#include "engine/tracking/silhouette_rematch.h"
+#include "engine/tracking/noise_estimate.h"
 #include "sim_test_support.h"
 
 namespace pm {
@@ -356,6 +358,65 @@ TEST(FenderSetup, FrontBottomCornerIsPlacedFromItsEdgeRuns) {
   for (int i : {0, 1, 2}) {
     EXPECT_EQ(on->data.mf_left[i], off->data.mf_left[i]) << "MF " << i;
   }
+}
+
+// The re-match of a silhouette MF in CamR (silhouette_rematch.h): MF 3 (rear bottom outline
+// corner) refined in CamL, its CamR LK match rejected (fender-people seed 1: residual ~960 against
+// the gate's 350, most of the window being background at another depth) and its CamR position
+// from the topology. On the renders of the re-match's commit that position was 6 px off (seed 2:
+// 5.98 px) and CamR's silhouette fit failed there; on the current renders the fit from the
+// topology succeeds on seeds 1-10, so this gives the re-match the set-up's MFs with CamR's MF 3
+// moved 6 px along the epipolar line from truth, unrefined. It must match it again from CamL's
+// vertex (event silhouette_rematched) within 1 px of truth, as for MFs 3-5 above (the fits promise
+// a vertex std <= 0.6 px); a valid LK match or a CamR position already refined is left alone.
+TEST(FenderSetup, SilhouetteMfRefinedInCamLIsMatchedAgainInCamR) {
+  const std::string dir = test::renderSim("fender_setup", "fender", "fender-people", "", 1);
+  ASSERT_FALSE(dir.empty());
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  ASSERT_TRUE(ds.ok() && truth.ok());
+  auto rep = setupOf(*ds, SetupOptions{});
+  ASSERT_TRUE(rep.ok()) << rep.message();
+  constexpr int kMf = 3;
+  const SetupOptions o;
+  const cv::Mat il = *ds->loadInitFrame(0, View::Left), ir = *ds->loadInitFrame(0, View::Right);
+  const cv::Mat bl = *ds->loadBackground(0, View::Left), br = *ds->loadBackground(0, View::Right);
+  const std::vector<Vec2>& left = rep->data.mf_left;
+  const size_t n = left.size();
+  // CamL's silhouette fit of MF 3 as set-up makes it (disk fit from the click: no corner in its
+  // window), the guide of CamR's.
+  std::vector<SilhouetteCornerResult> sil_left(n);
+  const double noise_l = estimateNoiseSigma(il(mfRoi(ds->init_clicks.points, o.refinement.roi_reserve_px, il.size())));
+  sil_left[kMf] = refineSilhouetteCorner(il, bl, ds->init_clicks.points[kMf], o.refinement.window_px / 2.0, noise_l,
+                                         o.silhouette, false);
+  ASSERT_EQ(sil_left[kMf].status, SilhouetteCornerStatus::Refined);
+  const Vec2 truth_r = truth->init.mf_right[kMf];
+  const Vec3 line = ds->sspme.fundamental() * ds->sspme.left.undistort(left[kMf]).homogeneous();
+  const Vec2 along = Vec2(line.y(), -line.x()).normalized();
+  auto run = [&](bool lk_valid, bool refined, std::vector<SupervisionEvent>& events) {
+    std::vector<Vec2> right = rep->data.mf_right;
+    right[kMf] = truth_r + 6.0 * along;
+    std::vector<bool> valid(n, true), refined_right(n, true);
+    valid[kMf] = lk_valid;
+    refined_right[kMf] = refined;
+    std::vector<SilhouetteCornerResult> sil_right(n);
+    rematchSilhouettesInRight(ds->sspme, il, ir, br, left, right, valid, refined_right, {}, sil_left, sil_right, o,
+                              events);
+    return right[kMf];
+  };
+  std::vector<SupervisionEvent> events, none1, none2;
+  const Vec2 got = run(false, false, events);
+  std::printf("[ measure ] fender MF 3 CamR re-matched from a topology 6 px off: %.2f px from truth\n",
+              (got - truth_r).norm());
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, "silhouette_rematched");
+  EXPECT_EQ(events[0].view, View::Right);
+  EXPECT_EQ(events[0].mf, kMf);
+  std::printf("[ measure ] %s\n", events[0].detail.c_str());
+  EXPECT_LT((got - truth_r).norm(), 1.0);
+  EXPECT_EQ(run(true, false, none1), truth_r + 6.0 * along);  // a valid LK match is kept
+  EXPECT_EQ(run(false, true, none2), truth_r + 6.0 * along);  // so is a refined position
+  EXPECT_TRUE(none1.empty() && none2.empty());
 }
 
 TEST(FenderSetup, DoorSetUpIsUnchanged) {
