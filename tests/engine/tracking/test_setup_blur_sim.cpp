@@ -5,6 +5,12 @@
 // both views (CamL 7.7 px, CamR 6.2 px off, Z 31 mm); CamR's MF 6 likewise ("no wedge" from a
 // point 4.9 px off). The model is now retried from the MF's window centre (the click in CamL,
 // the stereo match in CamR): CornerModelOptions::retry_from_window_centre_px.
+// On the new-simulator render MF 2 failed at 3.27 px in CamL: CamR found no corner (its point the
+// LK match of CamL's model corner, whose model fit there was no wedge), so the pairing rule sent
+// CamL back to cornerSubPix, 3.4 px inside the wedge; the rule now pairs only with a cornerSubPix
+// point (keepCornerModelInBothViews): 0.73 / 1.13 px. One seed: at seeds 2 and 6 (blur 2) a few
+// MFs are still beyond 2.5 px (seed 2 MF 9, a handle-pocket corner fitted 3.8 px off in both
+// views; seed 6 MFs 1 and 7 in CamR, model too far / low contrast from cornerSubPix 5-7 px off).
 
 #include <cstdio>
 #include <cstdlib>
@@ -21,18 +27,10 @@ namespace {
 TEST(SetupBlurSim, EveryDoorMfWithinTheCornerModelsBoundUnderBlur2) {
   if (std::system((test::panelmarkBinary() + " sim --list > /dev/null 2>&1").c_str()) != 0)
     GTEST_SKIP() << "panelmark sim not available";
-  namespace fs = std::filesystem;
-  const char* keep = std::getenv("PANELMARK_SIM_DIR");
-  const fs::path dir = (keep ? fs::path(keep) : fs::temp_directory_path() / ("pm_setup_blur_" + std::to_string(::getpid()))) /
-                       "door-clean-blur2_s3_f1";
-  if (!fs::exists(dir / "station.json")) {
-    fs::create_directories(dir.parent_path());
-    const std::string cmd = test::panelmarkBinary() + " sim --scenario door-clean --seed 3 --frames 1 --quiet " +
-                            "--set blur.sigma=2 --out " + dir.string() + " > /dev/null 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  }
-  auto ds = openDataset(dir.string());
-  auto truth = openTruth(dir.string());
+  const std::string dir = test::renderSim("pm_setup_blur", "door-clean-blur2", "door-clean", "--set blur.sigma=2", 1, 3);
+  ASSERT_FALSE(dir.empty()) << "render failed";
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
   ASSERT_TRUE(ds.ok() && truth.ok());
   auto rep = test::setupReportFromDataset(*ds);
   ASSERT_TRUE(rep.ok()) << rep.message();
