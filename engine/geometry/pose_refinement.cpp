@@ -55,18 +55,22 @@ PoseRefinement refinePoseByReprojection(const StereoRig& rig, const Points3& ref
     for (int it = 0; it < o.max_iterations; ++it) {
       Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
       Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+      // Numeric Jacobian (the projections include the lens distortion): the pose perturbed by h
+      // along each parameter, the same for every observation.
+      double h[6];
+      RigidTransform perturbed[6];
+      for (int j = 0; j < 6; ++j) {
+        Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+        h[j] = j < 3 ? 1e-6 : 1e-6 * 3.0;  // radians / metres at ~3 m
+        d[j] = h[j];
+        perturbed[j] = updated(pose, d);
+      }
       for (const Observation& ob : obs) {
         const Vec3 X = reference.col(ob.mf);
         const Vec2& m = (*mf[ob.view])[size_t(ob.mf)];
         const Vec2 e = projectInView(rig, ob.view, pose, X) - m;
-        // Numeric Jacobian: the projections include the lens distortion.
         Eigen::Matrix<double, 2, 6> J;
-        for (int j = 0; j < 6; ++j) {
-          Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
-          const double h = j < 3 ? 1e-6 : 1e-6 * 3.0;  // radians / metres at ~3 m
-          d[j] = h;
-          J.col(j) = (projectInView(rig, ob.view, updated(pose, d), X) - m - e) / h;
-        }
+        for (int j = 0; j < 6; ++j) J.col(j) = (projectInView(rig, ob.view, perturbed[j], X) - m - e) / h[j];
         const double n = e.norm();  // Huber weight per view's 2D residual
         const double w = n <= o.huber_px ? 1.0 : o.huber_px / n;
         H += w * J.transpose() * J;

@@ -257,14 +257,19 @@ bool passesCardinalityAndCollinearity(const FineReference& ref, const std::vecto
                                       const FineSupervisionOptions& o) {
   if (int(good.size()) < o.min_good_mfs) return false;
   const Points3& p = ref.normalized.points;
-  double max_d = 0.0, max_a = 0.0;
+  // The largest distance and triangle must exceed the bounds: the search stops at the first pair
+  // and triple that do (all n^3 / 6 triples were 9880 area evaluations per call for 40 MFs).
+  const double min_d = o.min_distance_factor * ref.min_distance, min_a = o.min_area_factor * ref.min_area;
+  bool distance_ok = false;
+  for (size_t a = 0; a < good.size() && !distance_ok; ++a)
+    for (size_t b = a + 1; b < good.size() && !distance_ok; ++b)
+      distance_ok = (p.col(good[b]) - p.col(good[a])).norm() > min_d;
+  if (!distance_ok) return false;
   for (size_t a = 0; a < good.size(); ++a)
-    for (size_t b = a + 1; b < good.size(); ++b) {
-      max_d = std::max(max_d, (p.col(good[b]) - p.col(good[a])).norm());
+    for (size_t b = a + 1; b < good.size(); ++b)
       for (size_t c = b + 1; c < good.size(); ++c)
-        max_a = std::max(max_a, triangleArea(p.col(good[a]), p.col(good[b]), p.col(good[c])));
-    }
-  return max_d > o.min_distance_factor * ref.min_distance && max_a > o.min_area_factor * ref.min_area;
+        if (triangleArea(p.col(good[a]), p.col(good[b]), p.col(good[c])) > min_a) return true;
+  return false;
 }
 
 FineOutcome superviseFine(const StereoRig& rig, const Mat3& F, const FineReference& ref,

@@ -95,22 +95,30 @@ ReferenceMatch registerToReference(const cv::Mat& reference, const Vec2& referen
   }
   bool converged = false;
   for (int it = 0; it < o.max_iterations; ++it) {
-    // Gauss-Newton on (dx, dy, gain, offset): e = gain I(c + x) + offset - T(x).
-    double H[4][4] = {}, g[4] = {};
-    for (int y = -h, k = 0; y <= h; ++y)
+    // Gauss-Newton on (dx, dy, gain, offset): e = gain I(c + x) + offset - T(x), Jacobian
+    // (gain dI/dx, gain dI/dy, I, 1). The sums are named scalars, not arrays indexed in a loop:
+    // GCC's vectorization of the array form went through the stack and stalled on every pixel
+    // (store-to-load forwarding; 40 % of this function's time). Same sums in the same order.
+    const double half_gain = gain * 0.5;
+    double h00 = 0, h01 = 0, h02 = 0, h03 = 0, h11 = 0, h12 = 0, h13 = 0, h22 = 0, h23 = 0, h33 = 0;
+    double g0 = 0, g1 = 0, g2 = 0, g3 = 0;
+    for (int y = -h, k = 0; y <= h; ++y) {
+      const double* row = &P[size_t((y + h + 1) * pw + 1)];  // row[x + h] = at(x, y)
       for (int x = -h; x <= h; ++x, ++k) {
-        const double v = at(x, y);
-        const double J[4] = {gain * 0.5 * (at(x + 1, y) - at(x - 1, y)), gain * 0.5 * (at(x, y + 1) - at(x, y - 1)), v, 1.0};
+        const double* p = row + (x + h);
+        const double v = *p;
+        const double jx = half_gain * (p[1] - p[-1]), jy = half_gain * (p[pw] - p[-pw]);
         const double e = gain * v + offset - T[size_t(k)];
-        for (int a = 0; a < 4; ++a) {
-          g[a] += J[a] * e;
-          for (int b = a; b < 4; ++b) H[a][b] += J[a] * J[b];
-        }
+        g0 += jx * e, g1 += jy * e, g2 += v * e, g3 += e;
+        h00 += jx * jx, h01 += jx * jy, h02 += jx * v, h03 += jx;
+        h11 += jy * jy, h12 += jy * v, h13 += jy;
+        h22 += v * v, h23 += v;
+        h33 += 1.0;
       }
+    }
     Eigen::Matrix4d Hm;
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b) Hm(a, b) = a <= b ? H[a][b] : H[b][a];
-    const Eigen::Vector4d step = Hm.ldlt().solve(-Eigen::Vector4d(g[0], g[1], g[2], g[3]));
+    Hm << h00, h01, h02, h03, h01, h11, h12, h13, h02, h12, h22, h23, h03, h13, h23, h33;
+    const Eigen::Vector4d step = Hm.ldlt().solve(-Eigen::Vector4d(g0, g1, g2, g3));
     if (!step.allFinite()) return out;
     c += step.head<2>();
     gain += step[2];
