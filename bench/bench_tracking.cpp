@@ -2,18 +2,20 @@
 // motion) on pre-rendered synthetic sequences (tests/engine/tracking/synthetic_scene.h).
 // Each repetition is ONE frame (Iterations(1)), so median and p99 are per-frame figures.
 // Baseline in the same run: plain LK (--no-supervision), and the pyramid build alone.
-// Run: bench_tracking --benchmark_repetitions=200 --benchmark_report_aggregates_only=true
-// (the repetition count is fixed below so the figures need no flags).
+// The repetition count of the per-frame benchmarks is fixed below so the figures need no flags.
+// Single-threaded (see main): "Time" is wall time, "CPU" this thread's CPU time; on the shared
+// machine the CPU column is the cost, the wall column adds the waits for a core.
 
 #include <algorithm>
 #include <map>
 #include <tuple>
-#include <chrono>
 #include <ctime>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
 
 #include "engine/tracking/tracking_controller.h"
 #include "tests/engine/tracking/synthetic_scene.h"
@@ -113,32 +115,57 @@ void BM_PyramidPair_640x480(benchmark::State& st) {
   }
 }
 
-// Supervised over plain LK in the same run, frame by frame on the same sequence.
-void BM_SupervisionRatio_640x480_10MF(benchmark::State& st) {
-  const Sequence& seq = sequence(1.0, 10);
-  using clock = std::chrono::steady_clock;
-  double sup = 0, plain = 0;
-  for (auto _ : st) {
-    for (int mode = 0; mode < 2; ++mode) {
-      pm::TrackingOptions o;
-      o.supervision = mode == 0;
-      const SceneFrame& f0 = seq.frames[0];
-      auto c = pm::TrackingController::create(seq.scene->rig(), {f0.left, f0.right, f0.mf_left, f0.mf_right}, o);
-      const auto t0 = clock::now();
-      for (int k = 1; k < kFrames; ++k) benchmark::DoNotOptimize(c->track(seq.frames[size_t(k)].left, seq.frames[size_t(k)].right));
-      (mode == 0 ? sup : plain) += std::chrono::duration<double, std::milli>(clock::now() - t0).count();
-    }
-  }
-  st.counters["supervised_ms_per_frame"] = sup / double(st.iterations()) / (kFrames - 1);
-  st.counters["plain_ms_per_frame"] = plain / double(st.iterations()) / (kFrames - 1);
-  st.counters["ratio"] = sup / plain;
-}
-
 // Thread CPU time, ms: the 2 cores are shared, wall time is inflated by other processes.
 double cpuMs() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
+}
+
+// Supervised over plain LK (--no-supervision) in the same run: two controllers from the same
+// start on the same sequence, frame k tracked by one then the other (interleaved, so a change of
+// the machine's load hits both), thread CPU time per frame (the 2 cores are shared; wall time
+// counts other processes). One iteration = the 23 tracked frames; counters over all iterations:
+// per-frame medians of each mode, their ratio (the figure), and the ratio of the totals.
+// --benchmark_repetitions=N reports the spread of these over N runs.
+void BM_SupervisionRatio_640x480(benchmark::State& st) {
+  const Sequence& seq = sequence(1.0, int(st.range(0)));
+  const SceneFrame& f0 = seq.frames[0];
+  std::vector<double> sup, plain;
+  for (auto _ : st) {
+    std::optional<pm::TrackingController> c[2];
+    for (int mode = 0; mode < 2; ++mode) {
+      pm::TrackingOptions o;
+      o.supervision = mode == 0;
+      auto made = pm::TrackingController::create(seq.scene->rig(), {f0.left, f0.right, f0.mf_left, f0.mf_right}, o);
+      if (!made) {
+        st.SkipWithError(made.message().c_str());
+        return;
+      }
+      c[mode].emplace(std::move(*made));
+    }
+    for (int k = 1; k < kFrames; ++k)
+      for (int mode = 0; mode < 2; ++mode) {
+        const SceneFrame& f = seq.frames[size_t(k)];
+        const double t0 = cpuMs();
+        benchmark::DoNotOptimize(c[mode]->track(f.left, f.right));
+        (mode == 0 ? sup : plain).push_back(cpuMs() - t0);
+      }
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  auto sum = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s;
+  };
+  const double ms = median(sup), mp = median(plain);
+  st.counters["supervised_cpu_ms_median"] = ms;
+  st.counters["plain_cpu_ms_median"] = mp;
+  st.counters["ratio_of_medians"] = ms / mp;
+  st.counters["ratio_of_totals"] = sum(sup) / sum(plain);
 }
 
 // Supervised with an option on over the same with it off, interleaved in the same run, thread CPU
@@ -199,9 +226,19 @@ PER_FRAME(BENCHMARK(BM_TrackFrame_PlainLk)->Arg(10)->Arg(20)->Arg(40));
 PER_FRAME(BENCHMARK(BM_TrackFrame_Supervised_NoBrightnessCheck)->Arg(10)->Arg(40));
 PER_FRAME(BENCHMARK(BM_TrackFrame_Supervised_1392x1040)->Arg(10));
 BENCHMARK(BM_PyramidPair_640x480)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SupervisionRatio_640x480_10MF)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_SupervisionRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_BrightnessCheckRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_ReferenceCorrectionRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_OneViewFitRatio_640x480_Occluded)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 
-BENCHMARK_MAIN();
+// One core, as the targets are stated: OpenCV would otherwise build the pyramids on a
+// second thread, which the CPU column does not count and which shrinks the wall time of the part
+// both modes share (inflating the supervised/plain ratio).
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
