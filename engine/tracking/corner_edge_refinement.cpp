@@ -355,7 +355,12 @@ bool fitStepModel(const cv::Mat& grey, Line& line, const std::vector<Edgel>& es,
       J << bb * phid * dn.dot(px[i]) / s, -bb * phid / s, 1.0, Phi, -bb * phid * u / s,
           drift ? tau[i] : 0.0, drift ? Phi * tau[i] : 0.0;
       const double wt = std::abs(r[i]) <= k ? 1.0 : k / std::abs(r[i]);
-      H.selfadjointView<Eigen::Lower>().rankUpdate(J, wt);  // the lower triangle only
+      // The lower triangle of wt J J^T, as Eigen's selfadjoint rankUpdate sums it (column j
+      // += (wt J_j) J_j..6) without its generic per-column call (a quarter of this fit's time).
+      for (int j = 0; j < 7; ++j) {
+        const double wj = wt * J(j);
+        for (int q = j; q < 7; ++q) H(q, j) += wj * J(q);
+      }
       g += wt * J * r[i];
     }
     H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
