@@ -25,24 +25,31 @@ struct Winner {
 std::optional<Winner> findWinningPair(const CoarseViewInput& in, const CoarseSupervisionOptions& o) {
   const int n = int(in.tracked.size());
   const TopologyBuffers& T = *in.topology;
+  // Each MF's flow and LK flag once (the support count visits every MF for every passing pair).
+  std::vector<Vec2> flow(static_cast<size_t>(n));
+  std::vector<char> ok(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    flow[size_t(k)] = in.tracked[k] - in.previous[k];
+    ok[size_t(k)] = in.ok[k];
+  }
   std::optional<Winner> best;
   for (int i = 0; i < n; ++i) {
-    if (!in.ok[i]) continue;
-    const Vec2 fi = in.tracked[i] - in.previous[i];
+    if (!ok[size_t(i)]) continue;
+    const Vec2 fi = flow[size_t(i)];
     for (int j = i + 1; j < n; ++j) {
-      if (!in.ok[j]) continue;
+      if (!ok[size_t(j)]) continue;
       const Vec2 d = in.tracked[j] - in.tracked[i];
       const double e1 = std::abs(d.norm() - T.distance(i, j));
       if (e1 > o.distance_tolerance_px) continue;                       // test 1
       const Vec2 e2(d.x() - T.dx(i, j), d.y() - T.dy(i, j));
       if (!within(e2, o.displacement_tolerance_px)) continue;           // test 2
-      const Vec2 fj = in.tracked[j] - in.previous[j];
+      const Vec2 fj = flow[size_t(j)];
       if (!within(fi - fj, o.flow_tolerance_px)) continue;              // test 3
       Winner w{i, j, 0, e1 + e2.cwiseAbs().sum() + (fi - fj).cwiseAbs().sum()};
       if (!o.most_support) return w;  // the thesis: the first pair found wins
       const Vec2 f = 0.5 * (fi + fj);
       for (int k = 0; k < n; ++k)
-        if (in.ok[k] && within(in.tracked[k] - in.previous[k] - f, o.flow_tolerance_px)) ++w.support;
+        if (ok[size_t(k)] && within(flow[size_t(k)] - f, o.flow_tolerance_px)) ++w.support;
       if (!best || w.support > best->support ||
           (w.support == best->support && w.deviation < best->deviation))
         best = w;

@@ -96,29 +96,41 @@ ReferenceMatch registerToReference(const cv::Mat& reference, const Vec2& referen
   bool converged = false;
   for (int it = 0; it < o.max_iterations; ++it) {
     // Gauss-Newton on (dx, dy, gain, offset): e = gain I(c + x) + offset - T(x), Jacobian
-    // (gain dI/dx, gain dI/dy, I, 1). The sums are named scalars, not arrays indexed in a loop:
-    // GCC's vectorization of the array form went through the stack and stalled on every pixel
-    // (store-to-load forwarding; 40 % of this function's time). Same sums in the same order.
+    // (gain dI/dx, gain dI/dy, I, 1). The 14 sums are named, two to a 128-bit register (each
+    // lane is one sum, added pixel by pixel in the same order as a scalar loop would): GCC's own
+    // vectorization of the array form went through the stack and stalled on every pixel.
+    typedef double Pair __attribute__((vector_size(16)));
     const double half_gain = gain * 0.5;
-    double h00 = 0, h01 = 0, h02 = 0, h03 = 0, h11 = 0, h12 = 0, h13 = 0, h22 = 0, h23 = 0, h33 = 0;
-    double g0 = 0, g1 = 0, g2 = 0, g3 = 0;
+    const Pair hg = {half_gain, half_gain};
+    Pair g01 = {0, 0}, g23 = {0, 0};        // g0 g1 | g2 g3
+    Pair h00_01 = {0, 0}, h11_12 = {0, 0};  // H00 H01 | H11 H12
+    Pair h02_22 = {0, 0}, h03_13 = {0, 0};  // H02 H22 | H03 H13
+    Pair h23_33 = {0, 0};                   // H23 H33
     for (int y = -h, k = 0; y <= h; ++y) {
       const double* row = &P[size_t((y + h + 1) * pw + 1)];  // row[x + h] = at(x, y)
       for (int x = -h; x <= h; ++x, ++k) {
         const double* p = row + (x + h);
         const double v = *p;
-        const double jx = half_gain * (p[1] - p[-1]), jy = half_gain * (p[pw] - p[-pw]);
+        const Pair fwd = {p[1], p[pw]}, back = {p[-1], p[-pw]};
+        const Pair j = hg * (fwd - back);  // (jx, jy)
         const double e = gain * v + offset - T[size_t(k)];
-        g0 += jx * e, g1 += jy * e, g2 += v * e, g3 += e;
-        h00 += jx * jx, h01 += jx * jy, h02 += jx * v, h03 += jx;
-        h11 += jy * jy, h12 += jy * v, h13 += jy;
-        h22 += v * v, h23 += v;
-        h33 += 1.0;
+        const Pair ee = {e, e}, v1 = {v, 1.0}, vv = {v, v};
+        g01 += j * ee;
+        g23 += v1 * ee;
+        const Pair jx = {j[0], j[0]}, jy_v = {j[1], v}, jx_v = {j[0], v}, jyy = {j[1], j[1]};
+        h00_01 += jx * j;
+        h11_12 += jyy * jy_v;
+        h02_22 += jx_v * vv;
+        h03_13 += j;
+        h23_33 += v1;
       }
     }
     Eigen::Matrix4d Hm;
-    Hm << h00, h01, h02, h03, h01, h11, h12, h13, h02, h12, h22, h23, h03, h13, h23, h33;
-    const Eigen::Vector4d step = Hm.ldlt().solve(-Eigen::Vector4d(g0, g1, g2, g3));
+    Hm << h00_01[0], h00_01[1], h02_22[0], h03_13[0],  //
+        h00_01[1], h11_12[0], h11_12[1], h03_13[1],    //
+        h02_22[0], h11_12[1], h02_22[1], h23_33[0],    //
+        h03_13[0], h03_13[1], h23_33[0], h23_33[1];
+    const Eigen::Vector4d step = Hm.ldlt().solve(-Eigen::Vector4d(g01[0], g01[1], g23[0], g23[1]));
     if (!step.allFinite()) return out;
     c += step.head<2>();
     gain += step[2];
