@@ -118,4 +118,13 @@ BENCHMARK(BM_ArrivalTrajectory_AddAndPredict)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// One core, as bench_setup and bench_tracking: the CPU column is then the whole cost of a frame
+// pair (OpenCV would otherwise run parts of it on a second thread the column does not count).
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
