@@ -133,9 +133,15 @@ void refineSilhouetteRuns(const cv::Mat& grey, const cv::Mat& background, std::v
 // the match is kept under the same geometric test as stereo_restore_epipolar_px's: CamR's
 // silhouette fit (disk guided by CamL's, or edge runs seeded by it) must converge there, on
 // CamL's epipolar line within stereo_restore_epipolar_px.
+// The same holds for an MF whose LK match was accepted but made from another CamL point than the
+// final one: the stereo match runs from the disk fits' points, and an edge run that refines CamL
+// afterwards moves the vertex (fender seed 12 MF 6: a low-contrast corner in CamL, 3.1 px from
+// the click); the CamR match, left unrefined, still carries the click's offset (3.5 px, Z 53 mm).
+// `matched_from` holds the CamL points the stereo match ran from.
 void rematchSilhouettesInRight(const StereoRig& rig, const cv::Mat& il, const cv::Mat& ir, const cv::Mat& br,
-                               const std::vector<Vec2>& left, std::vector<Vec2>& right,
-                               const std::vector<bool>& lk_valid, std::vector<bool>& refined_right,
+                               const std::vector<Vec2>& left, const std::vector<Vec2>& matched_from,
+                               std::vector<Vec2>& right, const std::vector<bool>& lk_valid,
+                               std::vector<bool>& refined_right,
                                const std::vector<HoleCentreResult>& holes,
                                const std::vector<SilhouetteCornerResult>& sil_left,
                                std::vector<SilhouetteCornerResult>& sil_right, const SetupOptions& o,
@@ -145,7 +151,11 @@ void rematchSilhouettesInRight(const StereoRig& rig, const cv::Mat& il, const cv
   const double noise = estimateNoiseSigma(ir(mfRoi(right, o.refinement.roi_reserve_px, ir.size())));
   const Mat3 F = rig.fundamental();
   for (size_t i = 0; i < left.size() && i < right.size(); ++i) {
-    if (lk_valid[i] || refined_right[i]) continue;
+    if (refined_right[i]) continue;
+    // LK's precision (~0.1 px): a CamL point moved less than that is the point CamR was matched from.
+    constexpr double kSameCamLPointPx = 0.1;
+    const bool moved = i < matched_from.size() && (left[i] - matched_from[i]).norm() > kSameCamLPointPx;
+    if (lk_valid[i] && !moved) continue;
     if (i < holes.size() && holes[i].status == HoleCentreStatus::Refined) continue;
     if (i >= sil_left.size() || sil_left[i].status != SilhouetteCornerStatus::Refined) continue;
     const LkMatches m = trackLk(il, ir, {left[i]}, o.stereo_lk);
@@ -160,7 +170,7 @@ void rematchSilhouettesInRight(const StereoRig& rig, const cv::Mat& il, const cv
     if (d.right_px > o.stereo_restore_epipolar_px) continue;
     std::ostringstream s;
     s << "silhouette MF matched again from CamL's vertex: moved " << (r.vertex - right[i]).norm()
-      << " px from the topology's position, " << d.right_px << " px from the epipolar line";
+      << " px from its previous CamR position, " << d.right_px << " px from the epipolar line";
     events.push_back({"silhouette_rematched", View::Right, static_cast<int>(i), s.str()});
     right[i] = r.vertex;
     sil_right[i] = r;
@@ -202,6 +212,7 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
   refineSilhouettes(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events, sil_left,
                     nullptr, false);
   // 4.2.1 / 5.4.3.1: CamR correspondences.
+  const std::vector<Vec2> matched_from = left.points;
   auto stereo = matchStereoMfs(*il, *ir, left.points, o.stereo_lk, o.gate, o.refinement, &rep.events,
                                &rig, o.stereo_restore_epipolar_px);
   if (!stereo) return makeError("set-up: " + stereo.message());
@@ -220,7 +231,7 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                        disk_right);
   refineSilhouetteRuns(*ir, *br, stereo->right, rep.refined_right, left.hole, o, View::Right, rep.events, sil_right,
                        disk_left);
-  rematchSilhouettesInRight(rig, *il, *ir, *br, left.points, stereo->right, stereo->lk_valid, rep.refined_right,
+  rematchSilhouettesInRight(rig, *il, *ir, *br, left.points, matched_from, stereo->right, stereo->lk_valid, rep.refined_right,
                             left.hole, sil_left, sil_right, o, rep.events);
   std::vector<Vec2> mfl = left.points, mfr = stereo->right;
   std::vector<bool> both(mfl.size());

@@ -358,6 +358,32 @@ TEST(FenderSetup, FrontBottomCornerIsPlacedFromItsEdgeRuns) {
   }
 }
 
+// The same corner on seed 12: CamL's edge run moves the vertex 3.1 px from the click, after
+// the stereo match, which had accepted CamR's LK match from the click (3.5 px off in CamR, no
+// CamR fit converging there: Z 53 mm, tracked max 4.0 px). CamR is matched again from CamL's
+// refined vertex and refined there (setup_controller.cpp, rematchSilhouettesInRight). Bounds as
+// above: the run's click-start bar per view and on the x-disparity.
+TEST(FenderSetup, CamRIsMatchedAgainFromCamLsRefinedVertex) {
+  const std::string dir = test::renderSim("fender_setup", "fender_s12", "fender-people", "--seed 12", 1);
+  ASSERT_FALSE(dir.empty());
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  ASSERT_TRUE(ds.ok() && truth.ok());
+  auto on = setupOf(*ds, SetupOptions{});
+  ASSERT_TRUE(on.ok()) << on.message();
+  constexpr int kMf = 6;
+  const Vec2 el = on->data.mf_left[kMf] - truth->init.mf_left[kMf], er = on->data.mf_right[kMf] - truth->init.mf_right[kMf];
+  std::printf("[ measure ] fender seed 12 MF 6 set-up error L %.2f R %.2f px, x-disparity %.2f px\n", el.norm(),
+              er.norm(), std::abs(el.x() - er.x()));
+  const double bar = SetupOptions{}.silhouette.max_vertex_std_click_px;
+  EXPECT_LT(el.norm(), bar);
+  EXPECT_LT(er.norm(), bar);
+  EXPECT_LT(std::abs(el.x() - er.x()), bar);
+  bool rematched = false;
+  for (const auto& e : on->events) rematched |= e.kind == "silhouette_rematched" && e.mf == kMf && e.view == View::Right;
+  EXPECT_TRUE(rematched);
+}
+
 TEST(FenderSetup, DoorSetUpIsUnchanged) {
   const std::string dir = test::renderSim("fender_setup", "door", "door-clean", "", 1);
   ASSERT_FALSE(dir.empty());
