@@ -6,6 +6,7 @@ target_sources(pm_engine PRIVATE
   stereo_corner_refinement.cpp
   setup_depth_fusion.cpp
   start_model_fusion.cpp
+  start_noise_estimate.cpp
   corner_model_fit.cpp
   hole_centre_refinement.cpp
   noise_estimate.cpp

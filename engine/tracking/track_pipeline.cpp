@@ -8,6 +8,7 @@
 
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/reinitialization_controller.h"
+#include "engine/tracking/start_noise_estimate.h"
 #include "engine/tracking/tracking_controller.h"
 
 namespace pm {
@@ -55,6 +56,9 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
   result.supervision = options.tracking.supervision;
   result.mf_count = init.mfCount();
   std::optional<TrackingController> controller;
+  // The tracking options of this run: the start noise may be measured for this panel type.
+  TrackingOptions tracking = options.tracking;
+  bool start_noise_measured = false;
   struct HeldFrame {
     int index;
     cv::Mat left, right;
@@ -137,6 +141,25 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
                                   ", R " + std::to_string(det->signatures.right.confidence)});
         const ReinitializationOptions& ro = options.reinitialization;
         auto re = reinitialize(init, ds.sspme, *left, *right, ro);
+        // FineSupervisionOptions::start_fusion_noise_from_setup: this panel type's start noise.
+        FineSupervisionOptions& fo = tracking.fine;
+        if (!start_noise_measured && tracking.supervision && fo.setup_reference && fo.start_fusion &&
+            fo.start_fusion_noise_from_setup) {
+          start_noise_measured = true;
+          const StereoPointNoise floor{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
+          auto est = estimateStartNoiseAtSetupPose(init, ds.sspme, ro, floor);
+          std::ostringstream s;
+          if (est) {
+            fo.start_fusion_start_view_sigma_px = est->noise.view_sigma_px;
+            fo.start_fusion_start_disparity_sigma_px = est->noise.disparity_sigma_px;
+            s << "re-initialized at the set-up pose, " << est->mfs << " MFs " << est->offset_view_px
+              << " px RMS per view (disparity " << est->offset_disparity_px << ") from the set-up's: start noise "
+              << est->noise.view_sigma_px << " px per view, disparity " << est->noise.disparity_sigma_px;
+          } else {
+            s << est.message() << "; start noise kept at " << floor.view_sigma_px << " / " << floor.disparity_sigma_px;
+          }
+          f.events.push_back({"start_noise", View::Left, -1, s.str()});
+        }
         auto start = [&](const cv::Mat& l, const cv::Mat& r, const ReinitializationResult& x) {
           TrackingStart s{l, r, x.mf_left, x.mf_right, init.init_left, init.init_right, init.mf_left,
                           init.mf_right, init.mf_3d};
@@ -144,7 +167,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
             s.predicted_left = x.predicted_left;
             s.predicted_right = x.predicted_right;
           }
-          return TrackingController::create(ds.sspme, s, options.tracking);
+          return TrackingController::create(ds.sspme, s, tracking);
         };
         // A pose the MFs seen by both views do not pin down (occluders, ReinitializationOptions::
         // max_stereo_pose_sigma_px): re-initialize on the previous frame too, where the arriving

@@ -41,6 +41,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FineSupervisionOptions, drift_th
                                                 start_fusion_setup_disparity_sigma_px,
                                                 start_fusion_start_view_sigma_px,
                                                 start_fusion_start_disparity_sigma_px, start_fusion_chi2,
+                                                start_fusion_noise_from_setup,
                                                 fit_one_view_mfs)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VncOptions, mask_window_px, search_px, min_score)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReferenceRegistrationOptions, enabled, window_px, max_iterations,

@@ -35,6 +35,11 @@ panelmark_test(test_repeated_frame_sim
   SOURCES test_repeated_frame_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# The start-model fusion's start noise per panel type (a turned fender, a door; own renders).
+panelmark_test(test_start_noise_sim
+  SOURCES test_start_noise_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
 # Object detection on simulator arrivals: the criterion frame (door-clean) and the arrival rule
 # for a turned, closer panel (door-rotated); renders its own 12-frame datasets.
 panelmark_test(test_detection_sim

@@ -1,0 +1,36 @@
+#pragma once
+// The start frame's MF noise for the start-model fusion, per panel type (our addition; option
+// FineSupervisionOptions::start_fusion_noise_from_setup in tracking_options.h).
+// fine.start_fusion_start_view_sigma_px / _disparity_sigma_px were measured against truth on the
+// door, whose MFs are interior corners: re-initialization refines them as the set-up did
+// (cornerSubPix, then the stereo corners), so the two differ by fresh image noise only. Another
+// panel type's MFs may be fitted at set-up by models re-initialization does not run (holes,
+// silhouette vertices: the 30 ms budget), and cornerSubPix errs on them by a fixed amount per MF
+// (the fender: 0.6-0.8 px per view against the door's 0.38). That part is measured on the
+// panel type's own set-up frames: re-initialization on the init frames, at the set-up pose,
+// where the set-up's MFs are the reference; it adds in quadrature (independent errors) to the
+// door's figures, which stay the floor (for the door it is ~0: the same refinement on the same
+// pixels).
+
+#include "engine/core/expected.h"
+#include "engine/geometry/stereo_rig.h"
+#include "engine/tracking/initialization_data.h"
+#include "engine/tracking/setup_options.h"
+#include "engine/tracking/start_model_fusion.h"
+
+namespace pm {
+
+struct StartNoiseEstimate {
+  StereoPointNoise noise;           // floor (+) the measured offsets, in quadrature
+  double offset_view_px = 0.0;      // RMS per image axis and view of re-init minus set-up MF
+  double offset_disparity_px = 0.0; // RMS per image axis of that difference, left minus right
+  int mfs = 0;                      // MFs re-initialized from a match in both views
+};
+
+// Re-initializes on `init`'s own frames with `reinit` and compares with its MFs. Fails when
+// re-initialization does; MFs it had to predict (no accepted match) are left out.
+Expected<StartNoiseEstimate> estimateStartNoiseAtSetupPose(const InitializationData& init, const StereoRig& rig,
+                                                           const ReinitializationOptions& reinit,
+                                                           const StereoPointNoise& floor);
+
+}  // namespace pm

@@ -1,0 +1,101 @@
+// The start-model fusion's start-frame noise per panel type (start_noise_estimate.h), on the
+// station simulator: the fender arriving turned like door-rotated (25 deg from its set-up pose),
+// seed 12, re-initialized at frame 9 (its closest approach). The fender's MFs are fitted at set-up
+// by the hole and silhouette models, which re-initialization does not run; with the door's start
+// noise (0.38 px per view, 0.36 disparity) the fusion took its start MFs for better than the
+// set-up cloud and MF 8 (a hole) started 2.8 / 3.0 px off in CamL / CamR. Re-initialized at the
+// set-up pose, the fender's MFs differ from the set-up's by ~1 px RMS per axis (the door's: 0.02),
+// so its start noise is ~1.1 px and the set-up cloud stays the model.
+
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "engine/dataset/dataset.h"
+#include "engine/dataset/truth.h"
+#include "engine/tracking/start_noise_estimate.h"
+#include "engine/tracking/track_pipeline.h"
+#include "tests/engine/tracking/sim_test_support.h"
+
+namespace pm {
+namespace {
+
+struct StartErrors {
+  double max_px = 0.0;
+  bool event = false;
+};
+
+StartErrors startErrors(const Dataset& ds, const Truth& truth, const InitializationData& init, bool from_setup,
+                        int start) {
+  TrackPipelineOptions o;
+  o.start_frame = start;
+  o.tracking.fine.start_fusion_noise_from_setup = from_setup;
+  auto run = runTrackPipeline(ds, init, o);
+  StartErrors out;
+  EXPECT_TRUE(run.ok()) << run.message();
+  if (!run.ok()) return out;
+  for (const TrackFrameResult& f : run->frames) {
+    if (f.state != kStateReinit) continue;
+    const TruthFrame& t = truth.frames[size_t(f.index)];
+    for (size_t i = 0; i < f.mf_left.size(); ++i)
+      out.max_px = std::max({out.max_px, (f.mf_left[i] - t.pose.mf_left[i]).norm(), (f.mf_right[i] - t.pose.mf_right[i]).norm()});
+    for (const auto& e : f.events) out.event = out.event || e.kind == "start_noise";
+  }
+  return out;
+}
+
+TEST(StartNoiseSim, TurnedFenderKeepsItsSetUpCloudAsTheModel) {
+  const std::string dir =
+      test::renderSim("pm_start_noise", "fender_rotated_s12", "door-rotated", "--seed 12 --set panel.type=fender", 10);
+  ASSERT_FALSE(dir.empty());
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  ASSERT_TRUE(ds.ok() && truth.ok());
+  auto init = test::setupFromDataset(*ds);
+  ASSERT_TRUE(init.ok()) << init.message();
+
+  const FineSupervisionOptions fo;
+  const StereoPointNoise door{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
+  auto est = estimateStartNoiseAtSetupPose(*init, ds->sspme, ReinitializationOptions{}, door);
+  ASSERT_TRUE(est.ok()) << est.message();
+  std::printf("[ measure ] fender at the set-up pose: re-init - set-up %.2f px RMS per view axis, disparity %.2f px (%d MFs)\n",
+              est->offset_view_px, est->offset_disparity_px, est->mfs);
+  EXPECT_GE(est->noise.view_sigma_px, door.view_sigma_px);
+  EXPECT_GE(est->noise.disparity_sigma_px, door.disparity_sigma_px);
+
+  constexpr int kStart = 9;
+  const StartErrors on = startErrors(*ds, *truth, *init, true, kStart);
+  const StartErrors off = startErrors(*ds, *truth, *init, false, kStart);
+  std::printf("[ measure ] turned fender, start frame %d: MF max error %.2f px (with the door's start noise %.2f px)\n",
+              kStart, on.max_px, off.max_px);
+  EXPECT_TRUE(on.event);
+  EXPECT_FALSE(off.event);
+  // Issue 5's bar for visible MFs of the disturbed scenarios (every MF is visible here).
+  EXPECT_LE(on.max_px, 2.5);
+}
+
+// The door's MFs are refined by re-initialization as by the set-up: at the set-up pose the two
+// agree to a few hundredths of a pixel, so the door keeps its measured start noise.
+TEST(StartNoiseSim, DoorKeepsItsStartNoise) {
+  const std::string dir = test::renderSim("pm_start_noise", "door_clean", "door-clean", "", 1);
+  ASSERT_FALSE(dir.empty());
+  auto ds = openDataset(dir);
+  ASSERT_TRUE(ds.ok()) << ds.message();
+  auto init = test::setupFromDataset(*ds);
+  ASSERT_TRUE(init.ok()) << init.message();
+  const FineSupervisionOptions fo;
+  const StereoPointNoise door{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
+  auto est = estimateStartNoiseAtSetupPose(*init, ds->sspme, ReinitializationOptions{}, door);
+  ASSERT_TRUE(est.ok()) << est.message();
+  std::printf("[ measure ] door at the set-up pose: re-init - set-up %.3f px RMS per view axis, disparity %.3f px\n",
+              est->offset_view_px, est->offset_disparity_px);
+  EXPECT_EQ(est->mfs, init->mfCount());
+  // 0.1 px: a fraction of the door's own 0.38 px (adds < 0.015 px to it in quadrature).
+  EXPECT_LT(est->offset_view_px, 0.1);
+  EXPECT_LT(est->offset_disparity_px, 0.1);
+  EXPECT_LT(est->noise.view_sigma_px - door.view_sigma_px, 0.015);
+}
+
+}  // namespace
+}  // namespace pm
