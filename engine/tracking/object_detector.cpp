@@ -311,6 +311,16 @@ Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv
     // predicted closest approach (the next frame would be farther), or the approach has passed
     // while occluders hid the MFs: the first frame since in which most MFs are seen again.
     d.reason = DetectionReason::Arrived;
+  } else if (!d.approach.valid && previous_approach_.valid && usable &&
+             atClosestApproach(previous_approach_, t, period, o.trajectory)) {
+    // The previous frame waited for this one as the frame nearest its predicted minimum, and this
+    // frame's offsets break the trajectory fit (its residual scale beyond the consensus tolerance):
+    // the frames before it still agree on that minimum, and the next frame is farther from it.
+    // A turned fender (25 deg, door-rotated's trajectory, seed 12): its silhouette MFs' windows
+    // hold background, whose ZNCC peaks lag the panel's, and at the nearest frame the CamL fit's
+    // scale rose to 2.7 px; the rule then waited until the panel left the window, 3 frames late,
+    // and re-initialization there lost the panel (35 px RMS).
+    d.reason = DetectionReason::Arrived;
   } else if (!d.present && (!d.approach.valid || t > d.approach.t) && movedAway(d.offset[first])) {
     // The panel was in the search window and is moving out of it, with no valid prediction or
     // past the predicted minimum, and no frame was usable (door-all at 0.5 Hz: three present
@@ -321,6 +331,7 @@ Expected<ArrivalDecision> ArrivalDetector::process(const cv::Mat& left, const cv
     d.reason = DetectionReason::Arrived;
   }
   if (d.present) closest_present_px_ = std::min(closest_present_px_, d.offset[first].offset_px);
+  previous_approach_ = d.approach;
   return d;
 }
 

@@ -125,6 +125,8 @@ class ArrivalDetector {
   double period_ = std::numeric_limits<double>::quiet_NaN();  // shortest interval seen: the frame period
   // Smallest arrival-camera offset of the frames with the panel in the search window (px).
   double closest_present_px_ = std::numeric_limits<double>::infinity();
+  // The previous frame's prediction (the one it waited on; object_detector.cpp).
+  ClosestApproach previous_approach_;
   bool movedAway(const PanelOffset& arrival_view) const;
 };
 

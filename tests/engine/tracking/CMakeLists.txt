@@ -35,9 +35,10 @@ panelmark_test(test_repeated_frame_sim
   SOURCES test_repeated_frame_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
-# The start-model fusion's start noise per panel type (a turned fender, a door; own renders).
-panelmark_test(test_start_noise_sim
-  SOURCES test_start_noise_sim.cpp
+# A fender arriving turned 25 deg (door-rotated's trajectory): detection within one frame of its
+# closest approach, the start-model fusion's start noise per panel type (own 11- and 1-frame renders).
+panelmark_test(test_turned_fender_sim
+  SOURCES test_turned_fender_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
 # Object detection on simulator arrivals: the criterion frame (door-clean) and the arrival rule

@@ -1,13 +1,18 @@
-// The start-model fusion's start-frame noise per panel type (start_noise_estimate.h), on the
-// station simulator: the fender arriving turned like door-rotated (25 deg from its set-up pose),
-// seed 12, re-initialized at frame 9 (its closest approach). The fender's MFs are fitted at set-up
+// The fender arriving turned like door-rotated (25 deg from its set-up pose), seed 12, 11 frames
+// of the station simulator (its closest approach is frame 9, 18 px worst MF; frame 10 is as near).
+//  - Object detection's arrival rule fires within one frame of the closest approach although the
+//    trajectory fit fails at the nearest frame (object_detector.cpp).
+//  - The start-model fusion's start-frame noise per panel type (start_noise_estimate.h),
+//    re-initialized at frame 9. The fender's MFs are fitted at set-up
 // by the hole and silhouette models, which re-initialization does not run; with the door's start
 // noise (0.38 px per view, 0.36 disparity) the fusion took its start MFs for better than the
 // set-up cloud and MF 8 (a hole) started 2.8 / 3.0 px off in CamL / CamR. Re-initialized at the
 // set-up pose, the fender's MFs differ from the set-up's by ~1 px RMS per axis (the door's: 0.02),
 // so its start noise is ~1.1 px and the set-up cloud stays the model.
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -45,9 +50,44 @@ StartErrors startErrors(const Dataset& ds, const Truth& truth, const Initializat
   return out;
 }
 
-TEST(StartNoiseSim, TurnedFenderKeepsItsSetUpCloudAsTheModel) {
-  const std::string dir =
-      test::renderSim("pm_start_noise", "fender_rotated_s12", "door-rotated", "--seed 12 --set panel.type=fender", 10);
+std::string turnedFender() {
+  return test::renderSim("pm_turned_fender", "fender_rotated_s12", "door-rotated", "--seed 12 --set panel.type=fender", 11);
+}
+
+// The CamL trajectory fit over frames 7-9 predicts the minimum at 19.98 s (+-0.25 s), so frame 9
+// waits for frame 10 (20 s); frame 10's offsets (the silhouette MFs' windows hold background,
+// whose ZNCC peaks lag the panel's) raise that fit's residual scale to 2.7 px, past the
+// consensus tolerance, and no minimum is predicted there. Without firing on the previous frame's
+// prediction the rule waited until the panel left the window (frame 13, 3 frames late; the
+// re-initialization there lost the panel: 35 px RMS). Bar: within one frame of the closest
+// approach (issue 5's detection bar where no frame has every MF within 10 px).
+TEST(TurnedFenderSim, DetectionFiresWithinOneFrameOfTheClosestApproach) {
+  const std::string dir = turnedFender();
+  ASSERT_FALSE(dir.empty());
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  ASSERT_TRUE(ds.ok() && truth.ok());
+  auto init = test::setupFromDataset(*ds);
+  ASSERT_TRUE(init.ok()) << init.message();
+  int closest = -1;
+  double closest_px = 1e9;
+  for (const TruthFrame& f : truth->frames) {
+    double w = 0.0;
+    for (size_t i = 0; i < f.pose.mf_left.size(); ++i)
+      w = std::max({w, (f.pose.mf_left[i] - truth->init.mf_left[i]).norm(), (f.pose.mf_right[i] - truth->init.mf_right[i]).norm()});
+    if (w < closest_px) closest_px = w, closest = f.index;
+  }
+  ASSERT_GT(closest_px, 10.0) << "the render now has a criterion frame: this test no longer covers the arrival rule";
+  auto run = runTrackPipeline(*ds, *init, TrackPipelineOptions{});
+  ASSERT_TRUE(run.ok()) << run.message();
+  std::printf("[ measure ] turned fender: closest approach frame %d (%.1f px), detected at %d\n", closest, closest_px,
+              run->detected_frame.value_or(-1));
+  ASSERT_TRUE(run->detected_frame.has_value());
+  EXPECT_LE(std::abs(*run->detected_frame - closest), 1);
+}
+
+TEST(TurnedFenderSim, TurnedFenderKeepsItsSetUpCloudAsTheModel) {
+  const std::string dir = turnedFender();
   ASSERT_FALSE(dir.empty());
   auto ds = openDataset(dir);
   auto truth = openTruth(dir);
@@ -77,8 +117,8 @@ TEST(StartNoiseSim, TurnedFenderKeepsItsSetUpCloudAsTheModel) {
 
 // The door's MFs are refined by re-initialization as by the set-up: at the set-up pose the two
 // agree to a few hundredths of a pixel, so the door keeps its measured start noise.
-TEST(StartNoiseSim, DoorKeepsItsStartNoise) {
-  const std::string dir = test::renderSim("pm_start_noise", "door_clean", "door-clean", "", 1);
+TEST(TurnedFenderSim, DoorKeepsItsStartNoise) {
+  const std::string dir = test::renderSim("pm_turned_fender", "door_clean", "door-clean", "", 1);
   ASSERT_FALSE(dir.empty());
   auto ds = openDataset(dir);
   ASSERT_TRUE(ds.ok()) << ds.message();
