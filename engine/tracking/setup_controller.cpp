@@ -137,15 +137,15 @@ void refineSilhouetteRuns(const cv::Mat& grey, const cv::Mat& background, std::v
 // final one: the stereo match runs from the disk fits' points, and an edge run that refines CamL
 // afterwards moves the vertex (fender seed 12 MF 6: a low-contrast corner in CamL, 3.1 px from
 // the click); the CamR match, left unrefined, still carries the click's offset (3.5 px, Z 53 mm).
-// `matched_from` holds the CamL points the stereo match ran from.
+// `matched_from`: the CamL points the stereo match ran from (null: `left`).
 void rematchSilhouettesInRight(const StereoRig& rig, const cv::Mat& il, const cv::Mat& ir, const cv::Mat& br,
-                               const std::vector<Vec2>& left, const std::vector<Vec2>& matched_from,
-                               std::vector<Vec2>& right, const std::vector<bool>& lk_valid,
-                               std::vector<bool>& refined_right,
+                               const std::vector<Vec2>& left, std::vector<Vec2>& right,
+                               const std::vector<bool>& lk_valid, std::vector<bool>& refined_right,
                                const std::vector<HoleCentreResult>& holes,
                                const std::vector<SilhouetteCornerResult>& sil_left,
                                std::vector<SilhouetteCornerResult>& sil_right, const SetupOptions& o,
-                               std::vector<SupervisionEvent>& events) {
+                               std::vector<SupervisionEvent>& events,
+                               const std::vector<Vec2>* matched_from = nullptr) {
   if (o.stereo_restore_epipolar_px <= 0 || !o.silhouette.enabled) return;
   const double half = o.refinement.window_px / 2.0;
   const double noise = estimateNoiseSigma(ir(mfRoi(right, o.refinement.roi_reserve_px, ir.size())));
@@ -154,7 +154,8 @@ void rematchSilhouettesInRight(const StereoRig& rig, const cv::Mat& il, const cv
     if (refined_right[i]) continue;
     // LK's precision (~0.1 px): a CamL point moved less than that is the point CamR was matched from.
     constexpr double kSameCamLPointPx = 0.1;
-    const bool moved = i < matched_from.size() && (left[i] - matched_from[i]).norm() > kSameCamLPointPx;
+    const bool moved =
+        matched_from && i < matched_from->size() && (left[i] - (*matched_from)[i]).norm() > kSameCamLPointPx;
     if (lk_valid[i] && !moved) continue;
     if (i < holes.size() && holes[i].status == HoleCentreStatus::Refined) continue;
     if (i >= sil_left.size() || sil_left[i].status != SilhouetteCornerStatus::Refined) continue;
@@ -231,8 +232,8 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                        disk_right);
   refineSilhouetteRuns(*ir, *br, stereo->right, rep.refined_right, left.hole, o, View::Right, rep.events, sil_right,
                        disk_left);
-  rematchSilhouettesInRight(rig, *il, *ir, *br, left.points, matched_from, stereo->right, stereo->lk_valid, rep.refined_right,
-                            left.hole, sil_left, sil_right, o, rep.events);
+  rematchSilhouettesInRight(rig, *il, *ir, *br, left.points, stereo->right, stereo->lk_valid, rep.refined_right,
+                            left.hole, sil_left, sil_right, o, rep.events, &matched_from);
   std::vector<Vec2> mfl = left.points, mfr = stereo->right;
   std::vector<bool> both(mfl.size());
   // Corner MFs only: a hole centre or a silhouette vertex is already a fitted model's point.
