@@ -160,6 +160,7 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
   refineSilhouettes(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events, sil_left,
                     nullptr, false);
   // 4.2.1 / 5.4.3.1: CamR correspondences.
+  const std::vector<Vec2> matched_from = left.points;
   auto stereo = matchStereoMfs(*il, *ir, left.points, o.stereo_lk, o.gate, o.refinement, &rep.events,
                                &rig, o.stereo_restore_epipolar_px);
   if (!stereo) return makeError("set-up: " + stereo.message());
@@ -179,7 +180,7 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
   refineSilhouetteRuns(*ir, *br, stereo->right, rep.refined_right, left.hole, o, View::Right, rep.events, sil_right,
                        disk_left);
   rematchSilhouettesInRight(rig, *il, *ir, *br, left.points, stereo->right, stereo->lk_valid, rep.refined_right,
-                            left.hole, sil_left, sil_right, o, rep.events);
+                            left.hole, sil_left, sil_right, o, rep.events, &matched_from);
   std::vector<Vec2> mfl = left.points, mfr = stereo->right;
   std::vector<bool> both(mfl.size());
   // Corner MFs only: a hole centre or a silhouette vertex is already a fitted model's point.

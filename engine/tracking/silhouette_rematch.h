@@ -26,12 +26,18 @@ namespace pm {
 // `il`, `ir`: grey init frames, `br` CamR's background; `left`, `right`: the MFs (CamR's are
 // replaced where re-matched, with refined_right and sil_right); `lk_valid`: the stereo LK
 // matches' validity; an event "silhouette_rematched" per re-matched MF.
+// The same holds for an MF whose LK match was accepted but made from another CamL point than the
+// final one: the stereo match runs from the disk fits' points, and an edge run that refines CamL
+// afterwards moves the vertex (fender seed 12 MF 6: a low-contrast corner in CamL, 3.1 px from
+// the click); the CamR match, left unrefined, still carries the click's offset (3.5 px, Z 53 mm).
+// `matched_from`: the CamL points the stereo match ran from (null: `left`).
 void rematchSilhouettesInRight(const StereoRig& rig, const cv::Mat& il, const cv::Mat& ir, const cv::Mat& br,
                                const std::vector<Vec2>& left, std::vector<Vec2>& right,
                                const std::vector<bool>& lk_valid, std::vector<bool>& refined_right,
                                const std::vector<HoleCentreResult>& holes,
                                const std::vector<SilhouetteCornerResult>& sil_left,
                                std::vector<SilhouetteCornerResult>& sil_right, const SetupOptions& o,
-                               std::vector<SupervisionEvent>& events);
+                               std::vector<SupervisionEvent>& events,
+                               const std::vector<Vec2>* matched_from = nullptr);
 
 }  // namespace pm

@@ -35,6 +35,12 @@ panelmark_test(test_repeated_frame_sim
   SOURCES test_repeated_frame_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# A fender arriving turned 25 deg (door-rotated's trajectory): detection within one frame of its
+# closest approach, the start-model fusion's start noise per panel type (own 11- and 1-frame renders).
+panelmark_test(test_turned_fender_sim
+  SOURCES test_turned_fender_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
 # Object detection on simulator arrivals: the criterion frame (door-clean) and the arrival rule
 # for a turned, closer panel (door-rotated); renders its own 12-frame datasets.
 panelmark_test(test_detection_sim
