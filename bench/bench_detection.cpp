@@ -9,6 +9,8 @@
 #include <cmath>
 
 #include <benchmark/benchmark.h>
+
+#include "bench/one_core_main.h"
 #include <opencv2/imgproc.hpp>
 
 #include "engine/tracking/arrival_trajectory.h"
@@ -118,13 +120,4 @@ BENCHMARK(BM_ArrivalTrajectory_AddAndPredict)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
-// One core, as bench_setup and bench_tracking: the CPU column is then the whole cost of a frame
-// pair (OpenCV would otherwise run parts of it on a second thread the column does not count).
-int main(int argc, char** argv) {
-  cv::setNumThreads(1);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return pm::bench::runOnOneCore(argc, argv); }

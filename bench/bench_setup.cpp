@@ -4,6 +4,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/one_core_main.h"
+
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
@@ -103,12 +105,5 @@ void BM_SetupFender(benchmark::State& st) {
 BENCHMARK(BM_SetupFender)->Arg(0)->Arg(1)->ArgName("edge_run")->Unit(benchmark::kMillisecond);
 
 }  // namespace
-// One core, as the targets are stated (OpenCV would otherwise spread LK over threads).
-int main(int argc, char** argv) {
-  cv::setNumThreads(1);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+
+int main(int argc, char** argv) { return pm::bench::runOnOneCore(argc, argv); }

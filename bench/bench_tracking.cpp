@@ -15,6 +15,8 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+
+#include "bench/one_core_main.h"
 #include <opencv2/core.hpp>
 
 #include "engine/tracking/tracking_controller.h"
@@ -231,14 +233,4 @@ BENCHMARK(BM_BrightnessCheckRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kM
 BENCHMARK(BM_ReferenceCorrectionRatio_640x480)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_OneViewFitRatio_640x480_Occluded)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(5);
 
-// One core, as the targets are stated: OpenCV would otherwise build the pyramids on a
-// second thread, which the CPU column does not count and which shrinks the wall time of the part
-// both modes share (inflating the supervised/plain ratio).
-int main(int argc, char** argv) {
-  cv::setNumThreads(1);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return pm::bench::runOnOneCore(argc, argv); }
