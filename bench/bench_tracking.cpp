@@ -28,6 +28,9 @@ using pm::test::SceneFrame;
 using pm::test::SyntheticScene;
 
 constexpr int kFrames = 24;
+// Capture interval passed with every frame, as the track pipeline does (0.5 Hz, the scenarios'
+// default): with it the fine fit carries the motion prior (motion_prior.h), so its cost is counted.
+constexpr double kFramePeriodS = 2.0;
 
 struct Sequence {
   std::unique_ptr<SyntheticScene> scene;
@@ -84,7 +87,7 @@ void trackOneFrame(benchmark::State& st, double scale, int n, bool supervision, 
   }
   const SceneFrame& f = seq.frames[size_t(r.next++)];
   for (auto _ : st) {
-    auto out = r.ctl->track(f.left, f.right);
+    auto out = r.ctl->track(f.left, f.right, 1.0, kFramePeriodS);
     benchmark::DoNotOptimize(out);
   }
 }
@@ -150,7 +153,7 @@ void BM_SupervisionRatio_640x480(benchmark::State& st) {
       for (int mode = 0; mode < 2; ++mode) {
         const SceneFrame& f = seq.frames[size_t(k)];
         const double t0 = cpuMs();
-        benchmark::DoNotOptimize(c[mode]->track(f.left, f.right));
+        benchmark::DoNotOptimize(c[mode]->track(f.left, f.right, 1.0, kFramePeriodS));
         (mode == 0 ? sup : plain).push_back(cpuMs() - t0);
       }
   }
@@ -184,7 +187,8 @@ void optionRatio(benchmark::State& st, Toggle toggle, const char* on_name, const
       const SceneFrame& f0 = seq.frames[0];
       auto c = pm::TrackingController::create(seq.scene->rig(), {f0.left, f0.right, f0.mf_left, f0.mf_right}, o);
       const double t0 = cpuMs();
-      for (int k = 1; k < kFrames; ++k) benchmark::DoNotOptimize(c->track(seq.frames[size_t(k)].left, seq.frames[size_t(k)].right));
+      for (int k = 1; k < kFrames; ++k) benchmark::DoNotOptimize(
+          c->track(seq.frames[size_t(k)].left, seq.frames[size_t(k)].right, 1.0, kFramePeriodS));
       (mode == 0 ? on : off) += cpuMs() - t0;
     }
   }
