@@ -1,6 +1,7 @@
 #include "engine/tracking/start_noise_estimate.h"
 
 #include <cmath>
+#include <sstream>
 
 #include "engine/tracking/reinitialization_controller.h"
 
@@ -31,6 +32,23 @@ Expected<StartNoiseEstimate> estimateStartNoiseAtSetupPose(const InitializationD
   out.noise.view_sigma_px = std::hypot(floor.view_sigma_px, out.offset_view_px);
   out.noise.disparity_sigma_px = std::hypot(floor.disparity_sigma_px, out.offset_disparity_px);
   return out;
+}
+
+SupervisionEvent applyStartNoiseFromSetup(const InitializationData& init, const StereoRig& rig,
+                                          const ReinitializationOptions& reinit, FineSupervisionOptions& fine) {
+  const StereoPointNoise floor{fine.start_fusion_start_view_sigma_px, fine.start_fusion_start_disparity_sigma_px};
+  auto est = estimateStartNoiseAtSetupPose(init, rig, reinit, floor);
+  std::ostringstream s;
+  if (est) {
+    fine.start_fusion_start_view_sigma_px = est->noise.view_sigma_px;
+    fine.start_fusion_start_disparity_sigma_px = est->noise.disparity_sigma_px;
+    s << "re-initialized at the set-up pose, " << est->mfs << " MFs " << est->offset_view_px
+      << " px RMS per view (disparity " << est->offset_disparity_px << ") from the set-up's: start noise "
+      << est->noise.view_sigma_px << " px per view, disparity " << est->noise.disparity_sigma_px;
+  } else {
+    s << est.message() << "; start noise kept at " << floor.view_sigma_px << " / " << floor.disparity_sigma_px;
+  }
+  return {"start_noise", View::Left, -1, s.str()};
 }
 
 }  // namespace pm

@@ -14,9 +14,11 @@
 
 #include "engine/core/expected.h"
 #include "engine/geometry/stereo_rig.h"
+#include "engine/tracking/events.h"
 #include "engine/tracking/initialization_data.h"
 #include "engine/tracking/setup_options.h"
 #include "engine/tracking/start_model_fusion.h"
+#include "engine/tracking/tracking_options.h"
 
 namespace pm {
 
@@ -32,5 +34,11 @@ struct StartNoiseEstimate {
 Expected<StartNoiseEstimate> estimateStartNoiseAtSetupPose(const InitializationData& init, const StereoRig& rig,
                                                            const ReinitializationOptions& reinit,
                                                            const StereoPointNoise& floor);
+
+// FineSupervisionOptions::start_fusion_noise_from_setup as the track pipeline applies it: sets
+// `fine`'s start-frame noise figures from estimateStartNoiseAtSetupPose (its current figures are
+// the floor; kept where the estimate fails) and returns the "start_noise" event that reports it.
+SupervisionEvent applyStartNoiseFromSetup(const InitializationData& init, const StereoRig& rig,
+                                          const ReinitializationOptions& reinit, FineSupervisionOptions& fine);
 
 }  // namespace pm

@@ -146,19 +146,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
         if (!start_noise_measured && tracking.supervision && fo.setup_reference && fo.start_fusion &&
             fo.start_fusion_noise_from_setup) {
           start_noise_measured = true;
-          const StereoPointNoise floor{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
-          auto est = estimateStartNoiseAtSetupPose(init, ds.sspme, ro, floor);
-          std::ostringstream s;
-          if (est) {
-            fo.start_fusion_start_view_sigma_px = est->noise.view_sigma_px;
-            fo.start_fusion_start_disparity_sigma_px = est->noise.disparity_sigma_px;
-            s << "re-initialized at the set-up pose, " << est->mfs << " MFs " << est->offset_view_px
-              << " px RMS per view (disparity " << est->offset_disparity_px << ") from the set-up's: start noise "
-              << est->noise.view_sigma_px << " px per view, disparity " << est->noise.disparity_sigma_px;
-          } else {
-            s << est.message() << "; start noise kept at " << floor.view_sigma_px << " / " << floor.disparity_sigma_px;
-          }
-          f.events.push_back({"start_noise", View::Left, -1, s.str()});
+          f.events.push_back(applyStartNoiseFromSetup(init, ds.sspme, ro, fo));
         }
         auto start = [&](const cv::Mat& l, const cv::Mat& r, const ReinitializationResult& x) {
           TrackingStart s{l, r, x.mf_left, x.mf_right, init.init_left, init.init_right, init.mf_left,
