@@ -1,5 +1,7 @@
 #include "engine/geometry/rigid_motion.h"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <string>
 
@@ -88,6 +90,11 @@ Expected<RigidTransform> estimateRigidMotion(const Points3& from, const Points3&
                                              MotionMethod method) {
   return method == MotionMethod::Arun ? estimateRigidArun(from, to)
                                       : estimateRigidKuangLiu(from, to);
+}
+
+RigidTransform scaledMotion(const RigidTransform& m, double steps) {
+  const Eigen::AngleAxisd aa(m.R);
+  return {Eigen::AngleAxisd(aa.angle() * steps, aa.axis()).toRotationMatrix(), m.t * steps};
 }
 
 }  // namespace pm

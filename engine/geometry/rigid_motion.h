@@ -19,4 +19,9 @@ Expected<RigidTransform> estimateRigidKuangLiu(const Points3& from, const Points
 Expected<RigidTransform> estimateRigidMotion(const Points3& from, const Points3& to,
                                              MotionMethod method);
 
+// The screw motion m scaled to `steps` of its interval: rotation angle times steps about the same
+// axis, translation times steps (first order: at the conveyor's <= 0.5 deg per frame the
+// difference from composing m twice is (R - I) t, ~0.1 mm).
+RigidTransform scaledMotion(const RigidTransform& m, double steps);
+
 }  // namespace pm

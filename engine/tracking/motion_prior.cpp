@@ -5,17 +5,12 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "engine/geometry/rigid_motion.h"
+
 namespace pm {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-// The screw motion m scaled to `steps` of itself (first order in the translation, as the
-// tracking controller's prediction of the MFs).
-RigidTransform scaled(const RigidTransform& m, double steps) {
-  const Eigen::AngleAxisd aa(m.R);
-  return {Eigen::AngleAxisd(aa.angle() * steps, aa.axis()).toRotationMatrix(), m.t * steps};
-}
 
 // The observations' information in anchor coordinates, per (rad, m)^2: H_e = B^-T H B^-1 / s^2.
 Matrix6 anchorInformation(const Matrix6& information, const RigidTransform& pose, const Vec3& anchor,
@@ -36,7 +31,7 @@ std::optional<PosePrior> MotionPrior::predict(double elapsed_s) const {
   const double s = elapsed_s / baseline;
   PosePrior p;
   p.anchor = anchor_;
-  p.predicted = scaled(a.pose * b.pose.inverse(), s) * a.pose;
+  p.predicted = scaledMotion(a.pose * b.pose.inverse(), s) * a.pose;
   // Extrapolation x = a + s (a - b): the poses' covariances carried, plus the process noise.
   Matrix6 cov = (1 + s) * (1 + s) * a.covariance + s * s * b.covariance;
   const Vec3 v = a.pose.apply(anchor_) - b.pose.apply(anchor_);

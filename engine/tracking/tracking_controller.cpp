@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/geometry/rigid_motion.h"
 #include "engine/tracking/coarse_supervisor.h"
 #include "engine/tracking/motion_estimator.h"
 #include "engine/tracking/reference_registration.h"
@@ -237,13 +238,11 @@ std::array<std::vector<bool>, 2> TrackingController::correctAgainstReference(con
 
 namespace {
 
-// The motion m scaled to `steps` of its interval: rotation angle times steps about the same axis,
-// translation times steps (the screw's first order: at the conveyor's <= 0.5 deg per frame the
-// difference from composing m twice is (R - I) t, ~0.1 mm).
-RigidTransform scaledMotion(const RigidTransform& m, double steps) {
+// The last motion scaled to `steps` intervals (rigid_motion.h scaledMotion); one interval, or an
+// unusable count, is the motion itself.
+RigidTransform stepMotion(const RigidTransform& m, double steps) {
   if (steps == 1.0 || !std::isfinite(steps) || steps < 0.0) return m;
-  const Eigen::AngleAxisd aa(m.R);
-  return {Eigen::AngleAxisd(aa.angle() * steps, aa.axis()).toRotationMatrix(), m.t * steps};
+  return scaledMotion(m, steps);
 }
 
 }  // namespace
@@ -262,7 +261,7 @@ Expected<TrackedFrame> TrackingController::track(const cv::Mat& left_in, const c
 
   // Where the previous inter-frame motion puts the MFs now (LK start and coarse fallback).
   std::vector<Vec2> predicted[2];
-  const RigidTransform step = scaledMotion(last_.motion, motion_steps);
+  const RigidTransform step = stepMotion(last_.motion, motion_steps);
   if (options_.supervision && last_.motion_valid) {
     for (auto& p : predicted) p.resize(n);
     for (size_t i = 0; i < n; ++i) {
