@@ -18,6 +18,7 @@
 #include <QMessageBox>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QSlider>
 #include <QSplitter>
 #include <QStatusBar>
 #include <QTabWidget>
@@ -113,8 +114,8 @@ void MainWindow::buildUi() {
   tabs_ = new QTabWidget;
   cloud_ = new CloudView;
   tabs_->addTab(cloud_, tr("3D view"));
-  events_ = new QTableWidget(0, 4);
-  events_->setHorizontalHeaderLabels({tr("Frame"), tr("Event"), tr("View"), tr("MF")});
+  events_ = new QTableWidget(0, 5);
+  events_->setHorizontalHeaderLabels({tr("Frame"), tr("Event"), tr("View"), tr("MF"), tr("Detail")});
   events_->horizontalHeader()->setStretchLastSection(true);
   events_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   tabs_->addTab(events_, tr("Supervision events"));
@@ -137,8 +138,24 @@ void MainWindow::buildUi() {
   alarms_ = new QListWidget;
   tabs_->addTab(alarms_, tr("Alarms"));
 
+  // Review: step through the stored frames of a past run (enabled once a run is opened).
+  auto* review = new QWidget;
+  auto* review_row = new QHBoxLayout(review);
+  review_row->setContentsMargins(0, 0, 0, 0);
+  review_slider_ = new QSlider(Qt::Horizontal);
+  review_slider_->setEnabled(false);
+  review_slider_->setToolTip(tr("Frame of the past run under review (double-click a run in Past runs)"));
+  review_row->addWidget(new QLabel(tr("Review frame:")));
+  review_row->addWidget(review_slider_, 1);
+  connect(review_slider_, &QSlider::valueChanged, this, &MainWindow::showReviewFrame);
+  auto* top = new QWidget;
+  auto* top_layout = new QVBoxLayout(top);
+  top_layout->setContentsMargins(0, 0, 0, 0);
+  top_layout->addWidget(views, 1);
+  top_layout->addWidget(review);
+
   auto* split = new QSplitter(Qt::Vertical);
-  split->addWidget(views);
+  split->addWidget(top);
   split->addWidget(tabs_);
   split->setStretchFactor(0, 3);
   split->setStretchFactor(1, 2);
@@ -178,6 +195,8 @@ void MainWindow::buildUi() {
 }
 
 QString MainWindow::stateText() const { return state_->text(); }
+
+int MainWindow::plottedFrames() const { return int(translation_series_->count()); }
 
 void MainWindow::setStore(const QString& dir) {
   store_edit_->setText(dir);
@@ -232,6 +251,8 @@ void MainWindow::showRun(int row) {
   if (!store) return addAlarm(QString::fromStdString(store.message()));
   auto frames = store->frames(id);
   if (!frames) return addAlarm(QString::fromStdString(frames.message()));
+  auto events = store->events(id);
+  if (!events) return addAlarm(QString::fromStdString(events.message()));
   resetRunViews();
   for (const auto& f : *frames) {
     if (f.mf_3d.empty()) continue;
@@ -240,9 +261,73 @@ void MainWindow::showRun(int row) {
     translation_series_->append(double(f.index), mm);
   }
   cloud_->setTrajectory(trajectory_);
-  chart_view_->chart()->axes(Qt::Horizontal).first()->setRange(0, std::max<qreal>(1, frames->size()));
+  fitPlotAxes(int(frames->size()));
+  // The supervision decisions as they were stored (thesis chapter 5): why each MF moved.
+  for (const auto& e : *events) {
+    QString view = QString::fromStdString(e.view);  // "3D" or empty stay as stored
+    if (e.view == "L") view = viewName(View::Left);
+    if (e.view == "R") view = viewName(View::Right);
+    appendEvent(e.frame_index.value_or(-1), QString::fromStdString(e.kind), view,
+                e.mf ? int(*e.mf) : -1, QString::fromStdString(e.detail));
+  }
   tabs_->setCurrentWidget(cloud_);
-  state_->setText(tr("Run %1: %2 frames").arg(id).arg(frames->size()));
+
+  // The camera views step through the stored frames; the images come from the run's recording
+  // when it is still readable (a live run's images are not kept), else the MFs are drawn alone.
+  review_run_ = id;
+  review_frames_ = std::move(*frames);
+  review_events_ = std::move(*events);
+  review_dataset_.reset();
+  const QString recording = runs_->item(row, 4)->text();
+  if (auto ds = openDataset(recording.toStdString()); ds)
+    review_dataset_ = std::move(*ds);
+  else
+    addAlarm(tr("Run %1: its recording cannot be read, the review shows the stored MFs without "
+                "images: %2").arg(id).arg(QString::fromStdString(ds.message())));
+  state_->setText(tr("Run %1: %2 frames").arg(id).arg(review_frames_.size()));
+  const QSignalBlocker block(review_slider_);
+  review_slider_->setRange(0, std::max(0, int(review_frames_.size()) - 1));
+  review_slider_->setValue(review_slider_->maximum());
+  review_slider_->setEnabled(!review_frames_.empty());
+  if (!review_frames_.empty()) showReviewFrame(review_slider_->value());
+}
+
+void MainWindow::showReviewFrame(int position) {
+  if (position < 0 || position >= int(review_frames_.size())) return;
+  const db::FrameRecord& f = review_frames_[size_t(position)];
+  auto points = [](const std::vector<double>& xy) {
+    std::vector<Vec2> out;
+    for (size_t i = 0; i + 1 < xy.size(); i += 2) out.emplace_back(xy[i], xy[i + 1]);
+    return out;
+  };
+  std::vector<SupervisionEvent> left_events, right_events;
+  for (const auto& e : review_events_) {
+    if (e.frame_index != f.index || (e.view != "L" && e.view != "R")) continue;
+    const SupervisionEvent ev{e.kind, e.view == "L" ? View::Left : View::Right, e.mf ? int(*e.mf) : -1,
+                              e.detail};
+    (e.view == "L" ? left_events : right_events).push_back(ev);
+  }
+  auto image = [&](View v) {
+    if (!review_dataset_ || f.index >= review_dataset_->frameCount()) return QImage();
+    auto m = review_dataset_->loadFrame(int(f.index), v);
+    return m ? toQImage(*m) : QImage();
+  };
+  const QString state = stateLabel(f.state);
+  QImage left = image(View::Left), right = image(View::Right);
+  // Without the recording's image the MFs are drawn on a blank frame of the stored size.
+  auto blankIfMissing = [&](QImage& img) {
+    if (!img.isNull()) return;
+    const int w = review_dataset_ ? review_dataset_->sspme.right.width : 640;
+    const int h = review_dataset_ ? review_dataset_->sspme.right.height : 480;
+    img = QImage(w, h, QImage::Format_Grayscale8);
+    img.fill(40);
+  };
+  blankIfMissing(left);
+  blankIfMissing(right);
+  left_->setFrame(left, {points(f.mf_left), left_events,
+                         tr("CamL — run %1 — frame %2 — %3").arg(review_run_).arg(f.index).arg(state)});
+  right_->setFrame(right, {points(f.mf_right), right_events,
+                           tr("CamR — run %1 — frame %2 — %3").arg(review_run_).arg(f.index).arg(state)});
 }
 
 void MainWindow::resetRunViews() {
@@ -260,6 +345,10 @@ void MainWindow::startTracking() {
   resetRunViews();
   left_->clear();
   right_->clear();
+  review_slider_->setEnabled(false);
+  review_frames_.clear();
+  review_events_.clear();
+  review_dataset_.reset();
   setRunning(true);
   state_->setText(tr("Starting…"));
   emit startRequested(store_edit_->text(), panel_type_->currentText(), dataset_edit_->text(),
@@ -300,28 +389,37 @@ void MainWindow::onFrame(const FrameView& v) {
   progress_->setRange(0, v.frame_count);
   progress_->setValue(f.index + 1);
   if (f.state == kStateSkipped) addAlarm(tr("Frame %1 skipped: %2").arg(f.index).arg(QString::fromStdString(f.note)));
-  for (const auto& e : f.events) {
-    const int row = events_->rowCount();
-    events_->insertRow(row);
-    events_->setItem(row, 0, new QTableWidgetItem(QString::number(f.index)));
-    events_->setItem(row, 1, new QTableWidgetItem(QString::fromStdString(e.kind)));
-    events_->setItem(row, 2, new QTableWidgetItem(viewName(e.view)));
-    events_->setItem(row, 3, new QTableWidgetItem(e.mf >= 0 ? QString::number(e.mf) : QString()));
-  }
+  for (const auto& e : f.events)
+    appendEvent(f.index, QString::fromStdString(e.kind), viewName(e.view), e.mf,
+                QString::fromStdString(e.detail));
   if (f.mf_3d.cols() > 0) {
     trajectory_.push_back(f.mf_3d);
     cloud_->setTrajectory(trajectory_);
     if (f.motion_valid) {
       translation_series_->append(f.index, f.motion.t.norm() * 1e3);
-      auto axes = chart_view_->chart()->axes();
-      if (axes.size() >= 2) {
-        axes[0]->setRange(0, std::max(1, v.frame_count));
-        qreal ymax = 1.0;
-        for (const auto& p : translation_series_->points()) ymax = std::max(ymax, p.y() * 1.2);
-        axes[1]->setRange(0, ymax);
-      }
+      fitPlotAxes(v.frame_count);
     }
   }
+}
+
+void MainWindow::appendEvent(qlonglong frame, const QString& kind, const QString& view, int mf,
+                             const QString& detail) {
+  const int row = events_->rowCount();
+  events_->insertRow(row);
+  events_->setItem(row, 0, new QTableWidgetItem(frame >= 0 ? QString::number(frame) : QString()));
+  events_->setItem(row, 1, new QTableWidgetItem(kind));
+  events_->setItem(row, 2, new QTableWidgetItem(view));
+  events_->setItem(row, 3, new QTableWidgetItem(mf >= 0 ? QString::number(mf) : QString()));
+  events_->setItem(row, 4, new QTableWidgetItem(detail));
+}
+
+void MainWindow::fitPlotAxes(int frame_count) {
+  auto axes = chart_view_->chart()->axes();
+  if (axes.size() < 2) return;
+  axes[0]->setRange(0, std::max(1, frame_count));
+  qreal ymax = 1.0;
+  for (const auto& p : translation_series_->points()) ymax = std::max(ymax, p.y() * 1.2);
+  axes[1]->setRange(0, ymax);
 }
 
 void MainWindow::onFinished(const QString& status, qlonglong run_id, int frames) {

@@ -1,12 +1,15 @@
 #pragma once
 // The station window. Operator: both live camera views with MFs and supervision events, the
 // station state, start/stop, alarms. Quality engineer: past runs from the store, the 3D MF
-// trajectories and per-frame plots. All work happens in engine/db controllers on a worker thread.
+// trajectories, per-frame plots, the stored events, and each stored frame with its MFs. All work happens in engine/db controllers on a worker thread.
 
 #include <QMainWindow>
 #include <QThread>
+#include <optional>
 #include <vector>
 
+#include "db/records.h"
+#include "engine/dataset/dataset.h"
 #include "engine/geometry/types.h"
 #include "gui/tracking_worker.h"
 
@@ -19,6 +22,7 @@ class QPushButton;
 class QTableWidget;
 class QTabWidget;
 class QCheckBox;
+class QSlider;
 
 class QLineSeries;
 class QChartView;
@@ -45,6 +49,9 @@ class MainWindow : public QMainWindow {
   CameraView* rightView() const { return right_; }
   CloudView* cloudView() const { return cloud_; }
   QTableWidget* runsTable() const { return runs_; }
+  QTableWidget* eventsTable() const { return events_; }
+  int plottedFrames() const;  // points of the inter-frame translation plot
+  QSlider* reviewSlider() const { return review_slider_; }  // frame of the run under review
   QListWidget* alarms() const { return alarms_; }
   QPushButton* startButton() const { return start_; }
   QPushButton* stopButton() const { return stop_; }
@@ -74,6 +81,10 @@ class MainWindow : public QMainWindow {
   void setRunning(bool running);
   void addAlarm(const QString& text);
   void resetRunViews();
+  void appendEvent(qlonglong frame, const QString& kind, const QString& view, int mf,
+                   const QString& detail);
+  void fitPlotAxes(int frame_count);
+  void showReviewFrame(int position);  // position in review_frames_
 
   QLineEdit* store_edit_ = nullptr;
   QLineEdit* dataset_edit_ = nullptr;
@@ -98,6 +109,13 @@ class MainWindow : public QMainWindow {
   bool running_ = false;
   int frames_shown_ = 0;
   std::vector<Points3> trajectory_;
+
+  // The past run under review: its stored frames and events, and its recording if still readable.
+  QSlider* review_slider_ = nullptr;
+  qlonglong review_run_ = -1;
+  std::vector<db::FrameRecord> review_frames_;
+  std::vector<db::EventRecord> review_events_;
+  std::optional<Dataset> review_dataset_;
 };
 
 }  // namespace gui

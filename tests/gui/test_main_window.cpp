@@ -7,6 +7,8 @@
 #include <QPushButton>
 #include <QSemaphore>
 #include <QSignalSpy>
+#include <QSlider>
+#include <QTabWidget>
 #include <QTableWidget>
 #include <QTest>
 #include <QTranslator>
@@ -176,6 +178,88 @@ TEST(MainWindow, ReviewsAPastRunIn3D) {
   w->showRun(row);
   auto ds = pm::openDataset(station->dataset);
   EXPECT_EQ(w->cloudView()->pointCount(), ds->station.mf_count);
+
+  // The review shows what the store holds for that run: every stored event (the detection and
+  // re-initialization at least) with its frame, and one plot point per frame with a 3D cloud.
+  const qlonglong id = w->runsTable()->item(row, 0)->text().toLongLong();
+  auto store = pm::db::Store::open(station->store, pm::db::OpenMode::ReadOnly);
+  ASSERT_TRUE(store.ok()) << store.message();
+  auto events = store->events(id);
+  auto frames = store->frames(id);
+  ASSERT_TRUE(events.ok() && frames.ok());
+  ASSERT_GE(events->size(), 1u);
+  ASSERT_EQ(w->eventsTable()->rowCount(), int(events->size()));
+  for (int i = 0; i < int(events->size()); ++i) {
+    const auto& e = (*events)[size_t(i)];
+    EXPECT_EQ(w->eventsTable()->item(i, 1)->text().toStdString(), e.kind);
+    if (e.frame_index) {
+      EXPECT_EQ(w->eventsTable()->item(i, 0)->text().toLongLong(), *e.frame_index);
+    }
+    EXPECT_EQ(w->eventsTable()->item(i, 4)->text().toStdString(), e.detail);
+  }
+  const auto with_cloud = std::count_if(frames->begin(), frames->end(),
+                                        [](const pm::db::FrameRecord& f) { return !f.mf_3d.empty(); });
+  EXPECT_EQ(w->plottedFrames(), int(with_cloud));
+  EXPECT_GE(with_cloud, 1);
+
+  // The camera views step through the stored frames: the recording's images with the MFs as
+  // they were stored for that frame (the last frame first).
+  ASSERT_TRUE(w->reviewSlider()->isEnabled());
+  ASSERT_EQ(w->reviewSlider()->maximum(), int(frames->size()) - 1);
+  EXPECT_EQ(w->reviewSlider()->value(), w->reviewSlider()->maximum());
+  auto expectShown = [&](const pm::db::FrameRecord& f, bool with_image) {
+    const auto& mfs = w->leftView()->overlay().mfs;
+    ASSERT_EQ(2 * mfs.size(), f.mf_left.size());
+    for (size_t i = 0; i < mfs.size(); ++i) {
+      EXPECT_DOUBLE_EQ(mfs[i].x(), f.mf_left[2 * i]);
+      EXPECT_DOUBLE_EQ(mfs[i].y(), f.mf_left[2 * i + 1]);
+    }
+    EXPECT_EQ(2 * w->rightView()->overlay().mfs.size(), f.mf_right.size());
+    EXPECT_TRUE(w->leftView()->overlay().caption.contains(QString::number(f.index)));
+    if (with_image) {
+      auto img = ds->loadFrame(int(f.index), pm::View::Left);
+      ASSERT_TRUE(img.ok());
+      const QImage& shown = w->leftView()->image();
+      ASSERT_EQ(shown.width(), img->cols);
+      for (int y = 0; y < img->rows; y += 37)
+        for (int x = 0; x < img->cols; x += 41) EXPECT_EQ(qGray(shown.pixel(x, y)), img->at<uint8_t>(y, x));
+    }
+  };
+  expectShown(frames->back(), true);
+  const auto first_tracked = std::find_if(frames->begin(), frames->end(),
+                                          [](const pm::db::FrameRecord& f) { return !f.mf_left.empty(); });
+  ASSERT_NE(first_tracked, frames->end());
+  w->reviewSlider()->setValue(int(first_tracked - frames->begin()));
+  expectShown(*first_tracked, true);
+
+  if (const char* dir = std::getenv("PANELMARK_SCREENSHOT_DIR")) {
+    w->reviewSlider()->setValue(w->reviewSlider()->maximum());
+    w->grab().save(QString(dir) + "/gui_review_3d.png");
+    auto* tabs = w->findChild<QTabWidget*>();
+    ASSERT_NE(tabs, nullptr);
+    tabs->setCurrentWidget(w->eventsTable());
+    // Show the supervision decisions rather than the detection log of the waiting frames.
+    for (int i = 0; i < w->eventsTable()->rowCount(); ++i)
+      if (!w->eventsTable()->item(i, 1)->text().startsWith("detection")) {
+        w->eventsTable()->scrollToItem(w->eventsTable()->item(i, 0), QAbstractItemView::PositionAtTop);
+        break;
+      }
+    QTest::qWait(50);
+    w->grab().save(QString(dir) + "/gui_review_events.png");
+  }
+
+  // A run whose recording has gone (moved, archived) is still reviewed from the store: an alarm
+  // names the recording, the stored MFs are drawn without images.
+  const fs::path moved = station->root / "door-moved";
+  fs::rename(station->dataset, moved);
+  const int alarms_before = w->alarms()->count();
+  w->showRun(row);
+  fs::rename(moved, station->dataset);
+  ASSERT_GT(w->alarms()->count(), alarms_before);
+  EXPECT_TRUE(w->alarms()->item(w->alarms()->count() - 1)->text().contains(
+      QString::fromStdString(station->dataset)));
+  expectShown(frames->back(), false);
+  EXPECT_EQ(w->eventsTable()->rowCount(), int(events->size()));
 }
 
 TEST(MainWindow, ErrorsReachTheAlarmListWithoutBlocking) {
