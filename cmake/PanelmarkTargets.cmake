@@ -31,9 +31,15 @@ function(panelmark_test target)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  # gtest_discover_tests flattens PROPERTIES into one list (CMake issue 17812), so a label list
+  # "engine;sim" made "sim" a property name and swallowed the ENVIRONMENT after it: the tests ran
+  # without PANELMARK_BIN, rendered into a cache shared by every checkout on the machine, and
+  # only the first label was set. One label joined with '-' ("engine-sim") keeps every name
+  # selectable, since ctest -L matches a regular expression (ctest -L sim, -L engine).
+  string(REPLACE ";" "-" labels "${ARG_LABELS}")
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${labels}"
                ENVIRONMENT "PANELMARK_BIN=${CMAKE_BINARY_DIR}/bin"
     DISCOVERY_TIMEOUT 60)
 endfunction()
