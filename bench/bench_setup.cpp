@@ -9,6 +9,7 @@
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
+#include "engine/tracking/start_noise_estimate.h"
 #include "tests/engine/tracking/setup_scene.h"
 #include "tests/engine/tracking/sim_test_support.h"
 
@@ -51,6 +52,20 @@ void BM_DetectionFramePair_BothCameras(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(det->process(f.left, f.right));
 }
 BENCHMARK(BM_DetectionFramePair_BothCameras)->Unit(benchmark::kMicrosecond);
+
+// What a track run spends on its start noise (start_noise_estimate.h, once when tracking starts):
+// 0: the offset the set-up stored; 1: measured in the run (a folder written before the set-up
+// stored it; what every run cost before), one re-initialization on the init frames.
+void BM_StartNoiseFromSetup(benchmark::State& st) {
+  auto& s = state();
+  pm::InitializationData init = s.init;
+  if (st.range(0) == 0) init.setup_reinit_offset = pm::measureSetupReinitOffset(init, s.scene.rig(), {});
+  for (auto _ : st) {
+    pm::FineSupervisionOptions fine;
+    benchmark::DoNotOptimize(pm::applyStartNoiseFromSetup(init, s.scene.rig(), {}, fine));
+  }
+}
+BENCHMARK(BM_StartNoiseFromSetup)->Arg(0)->Arg(1)->ArgName("measured_in_run")->Unit(benchmark::kMillisecond);
 
 void BM_Reinitialization(benchmark::State& st) {
   auto& s = state();

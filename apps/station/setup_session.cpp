@@ -8,6 +8,7 @@
 #include "engine/dataset/dataset.h"
 #include "engine/geometry/rig_file.h"
 #include "engine/tracking/initialization_folder.h"
+#include "engine/tracking/start_noise_estimate.h"
 
 namespace pm::station {
 
@@ -53,6 +54,8 @@ Expected<SetupSessionSummary> runSetupSession(const SetupSessionRequest& req) {
   }
   auto report = runSetup(in, rig, req.config.setup);
   if (!report) return makeError(req.dataset_dir + ": " + report.message());
+  // Stored with the folder: every track run of this set-up adds it to its start noise.
+  report->data.setup_reinit_offset = measureSetupReinitOffset(report->data, rig, req.config.reinitialization);
 
   // A new folder per set-up: the panel type switches to it in one database transaction, and the
   // old folder is removed only afterwards, so a failure at any step keeps the old panel type whole.

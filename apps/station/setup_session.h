@@ -1,7 +1,8 @@
 #pragma once
 // The panel-type set-up controller that the command line (`panelmark setup`) and the GUI both
 // call: a recording's init/ and background/ frames + the engineer's clicks -> the set-up
-// (engine/tracking/setup_controller.h) -> a new initialization folder in the station store ->
+// (engine/tracking/setup_controller.h) and its re-initialization offset at the set-up pose
+// (engine/tracking/start_noise_estimate.h) -> a new initialization folder in the station store ->
 // the panel type recorded. A failed set-up leaves an existing panel type exactly as it was.
 
 #include <optional>

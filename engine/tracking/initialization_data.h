@@ -9,6 +9,7 @@
 //
 // Owner: the set-up / re-initialization work (engine/tracking/setup_*). Tracking reads it.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,16 @@ struct TopologyBuffers {
   Eigen::MatrixXd dy;        // y_j - y_i
 };
 
+// Re-initialization at the set-up pose against the set-up's own MFs (start_noise_estimate.h):
+// how far re-initialization's refinement of these MFs is from the set-up's. The set-up measures
+// it once; tracking adds it to the start-fusion noise.
+struct SetupReinitOffset {
+  double view_px = 0.0;       // RMS per image axis and view of re-init minus set-up MF
+  double disparity_px = 0.0;  // RMS per image axis of that difference, left minus right
+  int mfs = 0;                // MFs re-initialized from a match in both views
+  std::string failure;        // non-empty: re-initialization failed there (why); offsets unused
+};
+
 struct InitializationData {
   std::string panel_type;
   // Grey 8-bit frames of the panel at its initialization pose, and of the empty scene.
@@ -42,6 +53,8 @@ struct InitializationData {
   // MF, clipped to the image (4.2.4), so a patch may be smaller near a border.
   std::vector<cv::Rect> patch_rects_left, patch_rects_right;
   TopologyBuffers topology_left, topology_right;
+  // Empty in a folder written before the set-up measured it (tracking then measures it itself).
+  std::optional<SetupReinitOffset> setup_reinit_offset;
 
   int mfCount() const { return static_cast<int>(mf_left.size()); }
 };

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -44,6 +45,38 @@ nlohmann::json matrix(const Eigen::MatrixXd& m) {
 }
 nlohmann::json buffers(const TopologyBuffers& b) {
   return {{"distance", matrix(b.distance)}, {"dx", matrix(b.dx)}, {"dy", matrix(b.dy)}};
+}
+
+constexpr const char* kReinitOffsetKey = "setup_reinit_offset";
+
+nlohmann::json reinitOffset(const SetupReinitOffset& o) {
+  if (!o.failure.empty()) return {{"failure", o.failure}};
+  return {{"view_px", o.view_px}, {"disparity_px", o.disparity_px}, {"mfs", o.mfs}};
+}
+
+// `j` is the stored object; errors name the file and the key.
+Expected<SetupReinitOffset> reinitOffsetFromJson(const nlohmann::json& j, const std::string& file, int mf_count) {
+  const std::string at = file + ": " + kReinitOffsetKey;
+  if (!j.is_object()) return makeError(at + ": expected an object, got " + j.dump());
+  SetupReinitOffset o;
+  if (j.contains("failure")) {
+    if (!j["failure"].is_string() || j["failure"].get<std::string>().empty())
+      return makeError(at + ".failure: expected a non-empty string, got " + j["failure"].dump());
+    o.failure = j["failure"].get<std::string>();
+    return o;
+  }
+  for (auto [key, out] : {std::pair<const char*, double*>{"view_px", &o.view_px}, {"disparity_px", &o.disparity_px}}) {
+    if (!j.contains(key)) return makeError(at + "." + key + ": missing");
+    if (!j[key].is_number() || !std::isfinite(j[key].get<double>()) || j[key].get<double>() < 0.0)
+      return makeError(at + "." + key + ": expected a number >= 0, got " + j[key].dump());
+    *out = j[key].get<double>();
+  }
+  if (!j.contains("mfs")) return makeError(at + ".mfs: missing");
+  if (!j["mfs"].is_number_integer() || j["mfs"].get<long long>() < 0 || j["mfs"].get<long long>() > mf_count)
+    return makeError(at + ".mfs: expected an integer from 0 to the MF count " + std::to_string(mf_count) +
+                     ", got " + j["mfs"].dump());
+  o.mfs = j["mfs"].get<int>();
+  return o;
 }
 
 Status writePng(const fs::path& p, const cv::Mat& m) {
@@ -121,6 +154,7 @@ Status writeInitializationFolder(const std::string& dir, const InitializationDat
   j["topology_left"] = buffers(d.topology_left);
   j["topology_right"] = buffers(d.topology_right);
   j["options"] = nlohmann::json::parse(panelTypeConfigToJson(config));
+  if (d.setup_reinit_offset) j[kReinitOffsetKey] = reinitOffset(*d.setup_reinit_offset);
   {
     std::ofstream f(tmp / kInitializationFile);
     f << j.dump(2) << "\n";
@@ -176,6 +210,12 @@ Expected<InitializationFolder> readInitializationFolder(const std::string& dir) 
       d.patch_rects_left.size() != n || d.patch_rects_right.size() != n)
     return makeError(jp.string() + ": inconsistent MF counts (mf_left " + std::to_string(n) + ", mf_right " +
                      std::to_string(d.mf_right.size()) + ", mf_3d " + std::to_string(d.mf_3d.cols()) + ")");
+  // Absent in a folder written before the set-up measured it: tracking measures it then.
+  if (j.contains(kReinitOffsetKey)) {
+    auto o = reinitOffsetFromJson(j[kReinitOffsetKey], jp.string(), static_cast<int>(n));
+    if (!o) return o.error();
+    d.setup_reinit_offset = *o;
+  }
   auto cfg = panelTypeConfigFromJson(j.contains("options") ? j["options"].dump() : "{}", jp.string() + " options");
   if (!cfg) return cfg.error();
   out.config = *cfg;

@@ -7,12 +7,14 @@
 
 namespace pm {
 
-Expected<StartNoiseEstimate> estimateStartNoiseAtSetupPose(const InitializationData& init, const StereoRig& rig,
-                                                           const ReinitializationOptions& reinit,
-                                                           const StereoPointNoise& floor) {
+SetupReinitOffset measureSetupReinitOffset(const InitializationData& init, const StereoRig& rig,
+                                           const ReinitializationOptions& reinit) {
+  SetupReinitOffset out;
   auto re = reinitialize(init, rig, init.init_left, init.init_right, reinit);
-  if (!re) return makeError("start noise at the set-up pose: " + re.message());
-  StartNoiseEstimate out;
+  if (!re) {
+    out.failure = "start noise at the set-up pose: " + re.message();
+    return out;
+  }
   double view2 = 0.0, disp2 = 0.0;
   for (int i = 0; i < init.mfCount(); ++i) {
     const size_t k = size_t(i);
@@ -26,18 +28,35 @@ Expected<StartNoiseEstimate> estimateStartNoiseAtSetupPose(const InitializationD
     ++out.mfs;
   }
   if (out.mfs > 0) {
-    out.offset_view_px = std::sqrt(view2 / (4.0 * out.mfs));
-    out.offset_disparity_px = std::sqrt(disp2 / (2.0 * out.mfs));
+    out.view_px = std::sqrt(view2 / (4.0 * out.mfs));
+    out.disparity_px = std::sqrt(disp2 / (2.0 * out.mfs));
   }
-  out.noise.view_sigma_px = std::hypot(floor.view_sigma_px, out.offset_view_px);
-  out.noise.disparity_sigma_px = std::hypot(floor.disparity_sigma_px, out.offset_disparity_px);
   return out;
+}
+
+Expected<StartNoiseEstimate> startNoiseFromOffset(const SetupReinitOffset& offset, const StereoPointNoise& floor) {
+  if (!offset.failure.empty()) return makeError(offset.failure);
+  StartNoiseEstimate out;
+  out.offset_view_px = offset.view_px;
+  out.offset_disparity_px = offset.disparity_px;
+  out.mfs = offset.mfs;
+  out.noise.view_sigma_px = std::hypot(floor.view_sigma_px, offset.view_px);
+  out.noise.disparity_sigma_px = std::hypot(floor.disparity_sigma_px, offset.disparity_px);
+  return out;
+}
+
+Expected<StartNoiseEstimate> estimateStartNoiseAtSetupPose(const InitializationData& init, const StereoRig& rig,
+                                                           const ReinitializationOptions& reinit,
+                                                           const StereoPointNoise& floor) {
+  return startNoiseFromOffset(measureSetupReinitOffset(init, rig, reinit), floor);
 }
 
 SupervisionEvent applyStartNoiseFromSetup(const InitializationData& init, const StereoRig& rig,
                                           const ReinitializationOptions& reinit, FineSupervisionOptions& fine) {
   const StereoPointNoise floor{fine.start_fusion_start_view_sigma_px, fine.start_fusion_start_disparity_sigma_px};
-  auto est = estimateStartNoiseAtSetupPose(init, rig, reinit, floor);
+  const bool stored = init.setup_reinit_offset.has_value();
+  auto est = startNoiseFromOffset(stored ? *init.setup_reinit_offset : measureSetupReinitOffset(init, rig, reinit),
+                                  floor);
   std::ostringstream s;
   if (est) {
     fine.start_fusion_start_view_sigma_px = est->noise.view_sigma_px;
@@ -48,6 +67,8 @@ SupervisionEvent applyStartNoiseFromSetup(const InitializationData& init, const 
   } else {
     s << est.message() << "; start noise kept at " << floor.view_sigma_px << " / " << floor.disparity_sigma_px;
   }
+  s << (stored ? " (measured at set-up)"
+               : " (measured now: the initialization folder was written before the set-up stored it)");
   return {"start_noise", View::Left, -1, s.str()};
 }
 

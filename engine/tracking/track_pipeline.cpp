@@ -141,7 +141,8 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
                                   ", R " + std::to_string(det->signatures.right.confidence)});
         const ReinitializationOptions& ro = options.reinitialization;
         auto re = reinitialize(init, ds.sspme, *left, *right, ro);
-        // FineSupervisionOptions::start_fusion_noise_from_setup: this panel type's start noise.
+        // FineSupervisionOptions::start_fusion_noise_from_setup: this panel type's start noise,
+        // from the offset its set-up stored (measured here for a folder written before that).
         FineSupervisionOptions& fo = tracking.fine;
         if (!start_noise_measured && tracking.supervision && fo.setup_reference && fo.start_fusion &&
             fo.start_fusion_noise_from_setup) {

@@ -142,11 +142,12 @@ struct FineSupervisionOptions {
   double start_fusion_start_view_sigma_px = 0.38;       // start-frame MF, per view (px)
   double start_fusion_start_disparity_sigma_px = 0.36;  // start-frame MF, disparity (px)
   // Those start-frame figures are the door's, whose MFs re-initialization refines as the set-up
-  // did. With this on (start_noise_estimate.h), the track pipeline re-initializes once on the
-  // panel type's own init frames and adds the RMS offset of those MFs from the set-up's (per
-  // view and in disparity) in quadrature: a panel type whose MFs the set-up fits by models
-  // re-initialization does not run (the fender's holes and silhouette vertices) gets its own,
-  // larger start noise; the door's figures stay the floor (its offset is ~0).
+  // did. With this on (start_noise_estimate.h), the track pipeline adds in quadrature the RMS
+  // offset (per view and in disparity) from the set-up's MFs of one re-initialization on the
+  // panel type's own init frames, which the set-up measured and stored with the initialization
+  // folder (a folder written before that: measured in the run): a panel type whose MFs the
+  // set-up fits by models re-initialization does not run (the fender's holes and silhouette
+  // vertices) gets its own, larger start noise; the door's figures stay the floor (offset ~0).
   bool start_fusion_noise_from_setup = true;
   // Chi-square, 3 degrees of freedom, 0.1 % false-alarm rate (the level of the brightness
   // check): a re-initialization disturbed by an occluder (door-robot seed 3 MF 3: 41 mm of

@@ -40,8 +40,8 @@ class TrackCli : public ::testing::Test {
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static std::string store() { return (root_ / "store").string(); }
-  static int runCount() {
-    const auto list = panelmark("db list --store " + store());
+  static int runCount(const std::string& store_dir = store()) {
+    const auto list = panelmark("db list --store " + store_dir);
     int n = -1;
     const auto at = list.out.find("runs (");
     if (at != std::string::npos) n = std::stoi(list.out.substr(at + 6));
@@ -142,6 +142,72 @@ TEST_F(TrackCli, DamagedFramesAreLoggedAndSkippedAndTheRunStaysConsistent) {
   EXPECT_EQ(runCount(), before + 1);
   EXPECT_NE(panelmark("db list --store " + store()).out.find("\"skipped\":3"), std::string::npos);
   EXPECT_EQ(panelmark("db check --store " + store()).code, 0);
+}
+
+// The set-up measures the re-initialization offset at the set-up pose once (the start noise of
+// every track run, start_noise_estimate.h), shows it and stores it in initialization.json. A
+// folder written before that (no key) tracks to the same figures, measuring it in the run and
+// saying so in the start_noise event; a damaged value fails the run naming the file and the key.
+TEST_F(TrackCli, SetUpStoresTheStartNoiseOffsetAndAnOlderFolderTracksTheSame) {
+  const json setup = readJson(root_ / "setup.json");
+  ASSERT_TRUE(setup.contains("setup_reinit_offset")) << setup.dump();
+  const fs::path folder = setup["init_folder"].get<std::string>();
+  const json stored = readJson(folder / "initialization.json")["setup_reinit_offset"];
+  EXPECT_EQ(stored, setup["setup_reinit_offset"]);
+  EXPECT_EQ(stored["mfs"].get<int>(), 10);
+  // The door's MFs are refined by re-initialization as by the set-up: a few hundredths of a pixel
+  // (docs/estimator.md: 0.024 px on seed 1), well under the 0.38 px floor it is added to.
+  EXPECT_LT(stored["view_px"].get<double>(), 0.1);
+
+  // An older store: the same set-up without the key (stores are moved as whole folders).
+  const fs::path old_store = root_ / "store_old";
+  fs::remove_all(old_store);
+  fs::copy(store(), old_store, fs::copy_options::recursive);
+  const fs::path old_json = old_store / fs::relative(folder, store()) / "initialization.json";
+  ASSERT_TRUE(fs::exists(old_json)) << old_json;
+  json j = readJson(old_json);
+  j.erase("setup_reinit_offset");
+  std::ofstream(old_json) << j.dump(2);
+
+  const fs::path a = root_ / "offset_stored.json", b = root_ / "offset_old.json";
+  ASSERT_EQ(panelmark("track --store " + store() + " --panel-type door --dataset " + (root_ / "ds").string() +
+                      " --json " + a.string()).code, 0);
+  const auto old_track = panelmark("track --store " + old_store.string() + " --panel-type door --dataset " +
+                                   (root_ / "ds").string() + " --json " + b.string());
+  ASSERT_EQ(old_track.code, 0) << old_track.err;
+  json ra = readJson(a), rb = readJson(b);
+  ASSERT_EQ(ra["frames"].size(), rb["frames"].size());
+  int notes = 0;
+  for (size_t i = 0; i < ra["frames"].size(); ++i) {
+    json& fa = ra["frames"][i];
+    json& fb = rb["frames"][i];
+    ASSERT_EQ(fa["events"].size(), fb["events"].size()) << "frame " << i;
+    for (size_t k = 0; k < fa["events"].size(); ++k) {
+      json& ea = fa["events"][k];
+      json& eb = fb["events"][k];
+      if (ea["kind"] != "start_noise") continue;
+      ++notes;
+      const std::string da = ea["detail"], db = eb["detail"];
+      EXPECT_NE(da.find("(measured at set-up)"), std::string::npos) << da;
+      EXPECT_NE(db.find("(measured now: the initialization folder was written before"), std::string::npos) << db;
+      EXPECT_EQ(da.substr(0, da.find(" (measured")), db.substr(0, db.find(" (measured")));
+      ea.erase("detail");
+      eb.erase("detail");
+    }
+    EXPECT_EQ(fa, fb) << "frame " << i;  // every figure, bit for bit
+  }
+  EXPECT_EQ(notes, 1);
+
+  // A damaged value: a clear error naming the file and the key, and no run is started.
+  j["setup_reinit_offset"] = {{"view_px", "fast"}, {"disparity_px", 0.0}, {"mfs", 10}};
+  std::ofstream(old_json) << j.dump(2);
+  const int before = runCount(old_store.string());
+  const auto damaged = panelmark("track --store " + old_store.string() + " --panel-type door --dataset " +
+                                 (root_ / "ds").string());
+  EXPECT_EQ(damaged.code, 1);
+  EXPECT_NE(damaged.err.find(old_json.string() + ": setup_reinit_offset.view_px: expected a number >= 0"),
+            std::string::npos) << damaged.err;
+  EXPECT_EQ(runCount(old_store.string()), before);
 }
 
 TEST_F(TrackCli, UnknownPanelTypeAndMismatchedCalibrationAreClearErrorsAndStoreNothing) {

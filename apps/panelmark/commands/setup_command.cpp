@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "apps/panelmark/commands/commands.h"
@@ -21,6 +22,16 @@ nlohmann::json pixels(const std::vector<Vec2>& p) {
   auto j = nlohmann::json::array();
   for (const auto& x : p) j.push_back({x.x(), x.y()});
   return j;
+}
+
+// The set-up's figure for the start noise of every track run (start_noise_estimate.h).
+std::string reinitOffsetLine(const std::optional<SetupReinitOffset>& o) {
+  if (!o) return "not measured";
+  if (!o->failure.empty()) return o->failure;
+  std::ostringstream s;
+  s << o->mfs << " MFs " << o->view_px << " px RMS per view axis from the set-up's (disparity " << o->disparity_px
+    << " px)";
+  return s.str();
 }
 
 int runSetupCommand(const Args& a) {
@@ -63,6 +74,7 @@ int runSetupCommand(const Args& a) {
             << " in CamR, " << rep.events.size() << " supervision events; max epipolar distance before Sampson "
             << rep.max_epipolar_before_px << " px\n"
             << "initialization folder: " << summary->init_folder << "\n"
+            << "re-initialization at the set-up pose: " << reinitOffsetLine(rep.data.setup_reinit_offset) << "\n"
             << "stereo calibration: "
             << (summary->used_store_calibration ? "the store's active one" : "the dataset's calib/sspme.yml") << "\n";
   if (a.has("json")) {
@@ -80,6 +92,10 @@ int runSetupCommand(const Args& a) {
     j["refined_right"] = rep.refined_right;
     j["max_epipolar_before_px"] = rep.max_epipolar_before_px;
     j["used_store_calibration"] = summary->used_store_calibration;
+    if (const auto& o = rep.data.setup_reinit_offset; o && o->failure.empty())
+      j["setup_reinit_offset"] = {{"view_px", o->view_px}, {"disparity_px", o->disparity_px}, {"mfs", o->mfs}};
+    else if (o)
+      j["setup_reinit_offset"] = {{"failure", o->failure}};
     auto ev = nlohmann::json::array();
     for (const auto& e : rep.events) ev.push_back({{"kind", e.kind}, {"view", viewName(e.view)}, {"mf", e.mf}, {"detail", e.detail}});
     j["events"] = ev;

@@ -8,9 +8,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <random>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "engine/tracking/coarse_gate.h"
@@ -22,6 +25,7 @@
 #include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "engine/tracking/setup_controller.h"
+#include "engine/tracking/start_noise_estimate.h"
 #include "tests/engine/tracking/point_errors.h"
 #include "tests/engine/tracking/setup_scene.h"
 
@@ -345,6 +349,92 @@ TEST(InitializationFolder, RoundTripsAndReplacesAtomically) {
   auto damaged = readInitializationFolder(target.string());
   ASSERT_FALSE(damaged.ok());
   EXPECT_NE(damaged.message().find("03_R.png"), std::string::npos) << damaged.message();
+  fs::remove_all(dir);
+}
+
+// Rewrites a folder's initialization.json through `edit` (a folder from another build, a damaged one).
+void editInitializationJson(const fs::path& folder, const std::function<void(nlohmann::json&)>& edit) {
+  const fs::path p = folder / kInitializationFile;
+  nlohmann::json j;
+  std::ifstream(p) >> j;
+  edit(j);
+  std::ofstream(p) << j.dump(2);
+}
+
+// The re-initialization offset at the set-up pose (start_noise_estimate.h) is measured once by
+// the set-up and stored with the folder: it must read back bit for bit (a track run adds exactly
+// what the set-up measured), a folder written before it was stored must still give the same
+// start noise (measured then, and the event says so), and a damaged value must be an error naming
+// the file and the key.
+TEST(InitializationFolder, StoresTheReinitOffsetOfTheSetUpPose) {
+  const fs::path dir = fs::temp_directory_path() / ("pm_init_offset_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const fs::path target = dir / "door";
+  const StereoRig& rig = fixture().scene.rig();
+  InitializationData d = setupData();
+  d.setup_reinit_offset = measureSetupReinitOffset(d, rig, ReinitializationOptions{});
+  const SetupReinitOffset& o = *d.setup_reinit_offset;
+  ASSERT_TRUE(o.failure.empty()) << o.failure;
+  std::printf("synthetic door at the set-up pose: re-init - set-up %.4f px RMS per view axis, disparity %.4f px\n",
+              o.view_px, o.disparity_px);
+  // The door's MFs are interior corners that re-initialization refines as the set-up did, on the
+  // same pixels here: every MF matched, and far below the 0.38 px floor it is added to.
+  EXPECT_EQ(o.mfs, d.mfCount());
+  EXPECT_LT(o.view_px, 0.1);
+  EXPECT_GT(o.view_px + o.disparity_px, 0.0);  // a measurement, not the default zeros
+  ASSERT_TRUE(writeInitializationFolder(target.string(), d, PanelTypeConfig{}).ok());
+  auto back = readInitializationFolder(target.string());
+  ASSERT_TRUE(back.ok()) << back.message();
+  ASSERT_TRUE(back->data.setup_reinit_offset.has_value());
+  EXPECT_EQ(back->data.setup_reinit_offset->view_px, o.view_px);
+  EXPECT_EQ(back->data.setup_reinit_offset->disparity_px, o.disparity_px);
+  EXPECT_EQ(back->data.setup_reinit_offset->mfs, o.mfs);
+
+  // The stored offset and one measured by the track run (a folder from before) set the same noise.
+  FineSupervisionOptions from_store, measured;
+  const SupervisionEvent es = applyStartNoiseFromSetup(back->data, rig, ReinitializationOptions{}, from_store);
+  InitializationData old = back->data;
+  old.setup_reinit_offset.reset();
+  const SupervisionEvent em = applyStartNoiseFromSetup(old, rig, ReinitializationOptions{}, measured);
+  EXPECT_EQ(from_store.start_fusion_start_view_sigma_px, measured.start_fusion_start_view_sigma_px);
+  EXPECT_EQ(from_store.start_fusion_start_disparity_sigma_px, measured.start_fusion_start_disparity_sigma_px);
+  EXPECT_GT(from_store.start_fusion_start_view_sigma_px, FineSupervisionOptions{}.start_fusion_start_view_sigma_px);
+  EXPECT_NE(es.detail.find("(measured at set-up)"), std::string::npos) << es.detail;
+  EXPECT_NE(em.detail.find("measured now"), std::string::npos) << em.detail;
+
+  // A folder without the key reads, with the offset empty.
+  editInitializationJson(target, [](nlohmann::json& j) { j.erase("setup_reinit_offset"); });
+  auto without = readInitializationFolder(target.string());
+  ASSERT_TRUE(without.ok()) << without.message();
+  EXPECT_FALSE(without->data.setup_reinit_offset.has_value());
+
+  // A failed measurement is stored as such, and a run keeps the floor with its reason.
+  d.setup_reinit_offset = SetupReinitOffset{0.0, 0.0, 0, "start noise at the set-up pose: no MF matched"};
+  ASSERT_TRUE(writeInitializationFolder(target.string(), d, PanelTypeConfig{}).ok());
+  auto failed = readInitializationFolder(target.string());
+  ASSERT_TRUE(failed.ok()) << failed.message();
+  ASSERT_TRUE(failed->data.setup_reinit_offset.has_value());
+  EXPECT_EQ(failed->data.setup_reinit_offset->failure, d.setup_reinit_offset->failure);
+  FineSupervisionOptions kept;
+  const SupervisionEvent ef = applyStartNoiseFromSetup(failed->data, rig, ReinitializationOptions{}, kept);
+  EXPECT_EQ(kept.start_fusion_start_view_sigma_px, FineSupervisionOptions{}.start_fusion_start_view_sigma_px);
+  EXPECT_NE(ef.detail.find("no MF matched; start noise kept"), std::string::npos) << ef.detail;
+
+  // Damaged values: the error names the file and the key.
+  const std::pair<const char*, std::function<void(nlohmann::json&)>> damage[] = {
+      {"setup_reinit_offset.view_px", [](nlohmann::json& j) { j["setup_reinit_offset"] = {{"view_px", "0.02"}, {"disparity_px", 0.0}, {"mfs", 10}}; }},
+      {"setup_reinit_offset.disparity_px", [](nlohmann::json& j) { j["setup_reinit_offset"] = {{"view_px", 0.02}, {"disparity_px", -1.0}, {"mfs", 10}}; }},
+      {"setup_reinit_offset.mfs", [](nlohmann::json& j) { j["setup_reinit_offset"] = {{"view_px", 0.02}, {"disparity_px", 0.0}, {"mfs", 11}}; }},
+      {"setup_reinit_offset.mfs", [](nlohmann::json& j) { j["setup_reinit_offset"] = {{"view_px", 0.02}, {"disparity_px", 0.0}}; }},
+      {"setup_reinit_offset.failure", [](nlohmann::json& j) { j["setup_reinit_offset"] = {{"failure", 3}}; }},
+      {"setup_reinit_offset: expected an object", [](nlohmann::json& j) { j["setup_reinit_offset"] = 0.02; }}};
+  for (const auto& [key, edit] : damage) {
+    editInitializationJson(target, edit);
+    auto bad = readInitializationFolder(target.string());
+    ASSERT_FALSE(bad.ok()) << key;
+    EXPECT_NE(bad.message().find((target / kInitializationFile).string() + ": " + key), std::string::npos)
+        << bad.message();
+  }
   fs::remove_all(dir);
 }
 
