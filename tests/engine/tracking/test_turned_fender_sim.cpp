@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -54,6 +55,28 @@ std::string turnedFender() {
   return test::renderSim("pm_turned_fender", "fender_rotated_s12", "door-rotated", "--seed 12 --set panel.type=fender", 11);
 }
 
+// What every test here opens: a render, its truth and its set-up (once per render and process).
+struct SimCase {
+  Dataset ds;
+  Truth truth;
+  InitializationData init;
+};
+const Expected<SimCase>& simCase(const std::string& dir) {
+  static std::map<std::string, Expected<SimCase>> opened;
+  if (auto it = opened.find(dir); it != opened.end()) return it->second;
+  auto open = [&]() -> Expected<SimCase> {
+    if (dir.empty()) return makeError("the simulator did not render");
+    auto ds = openDataset(dir);
+    if (!ds) return ds.error();
+    auto truth = openTruth(dir);
+    if (!truth) return truth.error();
+    auto init = test::setupFromDataset(*ds);
+    if (!init) return makeError(dir + ": set-up: " + init.message());
+    return SimCase{std::move(*ds), std::move(*truth), std::move(*init)};
+  };
+  return opened.emplace(dir, open()).first->second;
+}
+
 // The CamL trajectory fit over frames 7-9 predicts the minimum at 19.98 s (+-0.25 s), so frame 9
 // waits for frame 10 (20 s); frame 10's offsets (the silhouette MFs' windows hold background,
 // whose ZNCC peaks lag the panel's) raise that fit's residual scale to 2.7 px, past the
@@ -62,13 +85,11 @@ std::string turnedFender() {
 // re-initialization there lost the panel: 35 px RMS). Bar: within one frame of the closest
 // approach (issue 5's detection bar where no frame has every MF within 10 px).
 TEST(TurnedFenderSim, DetectionFiresWithinOneFrameOfTheClosestApproach) {
-  const std::string dir = turnedFender();
-  ASSERT_FALSE(dir.empty());
-  auto ds = openDataset(dir);
-  auto truth = openTruth(dir);
-  ASSERT_TRUE(ds.ok() && truth.ok());
-  auto init = test::setupFromDataset(*ds);
-  ASSERT_TRUE(init.ok()) << init.message();
+  const auto& c = simCase(turnedFender());
+  ASSERT_TRUE(c.ok()) << c.message();
+  const Dataset* ds = &c->ds;
+  const Truth* truth = &c->truth;
+  const InitializationData* init = &c->init;
   int closest = -1;
   double closest_px = 1e9;
   for (const TruthFrame& f : truth->frames) {
@@ -87,13 +108,11 @@ TEST(TurnedFenderSim, DetectionFiresWithinOneFrameOfTheClosestApproach) {
 }
 
 TEST(TurnedFenderSim, TurnedFenderKeepsItsSetUpCloudAsTheModel) {
-  const std::string dir = turnedFender();
-  ASSERT_FALSE(dir.empty());
-  auto ds = openDataset(dir);
-  auto truth = openTruth(dir);
-  ASSERT_TRUE(ds.ok() && truth.ok());
-  auto init = test::setupFromDataset(*ds);
-  ASSERT_TRUE(init.ok()) << init.message();
+  const auto& c = simCase(turnedFender());
+  ASSERT_TRUE(c.ok()) << c.message();
+  const Dataset* ds = &c->ds;
+  const Truth* truth = &c->truth;
+  const InitializationData* init = &c->init;
 
   const FineSupervisionOptions fo;
   const StereoPointNoise door{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
@@ -118,12 +137,10 @@ TEST(TurnedFenderSim, TurnedFenderKeepsItsSetUpCloudAsTheModel) {
 // The door's MFs are refined by re-initialization as by the set-up: at the set-up pose the two
 // agree to a few hundredths of a pixel, so the door keeps its measured start noise.
 TEST(TurnedFenderSim, DoorKeepsItsStartNoise) {
-  const std::string dir = test::renderSim("pm_turned_fender", "door_clean", "door-clean", "", 1);
-  ASSERT_FALSE(dir.empty());
-  auto ds = openDataset(dir);
-  ASSERT_TRUE(ds.ok()) << ds.message();
-  auto init = test::setupFromDataset(*ds);
-  ASSERT_TRUE(init.ok()) << init.message();
+  const auto& c = simCase(test::renderSim("pm_turned_fender", "door_clean", "door-clean", "", 1));
+  ASSERT_TRUE(c.ok()) << c.message();
+  const Dataset* ds = &c->ds;
+  const InitializationData* init = &c->init;
   const FineSupervisionOptions fo;
   const StereoPointNoise door{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
   auto est = estimateStartNoiseAtSetupPose(*init, ds->sspme, ReinitializationOptions{}, door);
