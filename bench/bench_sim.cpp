@@ -29,14 +29,7 @@ struct Fixture {
   Fixture(int threads)
       : opt{withThreads(threads)}, view(rig.right, RigidTransform::identity(), stationBackground(1.0), light, opt) {}
   std::vector<Object> scene(bool occluders) const {
-    Object panel;
-    panel.shape = Shape::Mesh;
-    panel.category = Category::Panel;
-    panel.id = 1;
-    panel.mesh = door.mesh;
-    panel.pose = initPanelPose();
-    panel.material.albedo = 0.55f;
-    std::vector<Object> objs = {panel};
+    std::vector<Object> objs = {panelObject(door, initPanelPose())};
     if (occluders) {
       auto arm = stationRobot().objectsAt(0.45);
       objs.insert(objs.end(), arm.begin(), arm.end());

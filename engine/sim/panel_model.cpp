@@ -221,4 +221,17 @@ PanelModel makePanel(const std::string& type) {
   return m;
 }
 
+Object panelObject(const PanelModel& m, const RigidTransform& pose) {
+  Object o;
+  o.shape = Shape::Mesh;
+  o.category = Category::Panel;
+  o.id = 1;
+  o.mesh = m.mesh;
+  o.pose = pose;
+  o.material.albedo = 0.55f;      // dull grey primer
+  o.material.specular = 0.06f;    // soft, broad lobe
+  o.material.shininess = 5.0f;
+  return o;
+}
+
 }  // namespace pm::sim

@@ -61,4 +61,8 @@ struct PanelModel {
 // Builds "door" or "fender"; throws nothing, `type` is validated by the scenario parser.
 PanelModel makePanel(const std::string& type);
 
+// The panel as the station simulator renders it (object id 1, its grey primer) at `pose` (model
+// -> CamR).
+Object panelObject(const PanelModel& m, const RigidTransform& pose);
+
 }  // namespace pm::sim

@@ -22,19 +22,6 @@ namespace fs = std::filesystem;
 constexpr uint64_t kStageInit = 1, kStageBackground = 2, kStageFrame = 3, kStageSls = 4;
 constexpr int kBackgroundFrames = 3;
 
-Object panelObject(const PanelModel& m, const RigidTransform& pose) {
-  Object o;
-  o.shape = Shape::Mesh;
-  o.category = Category::Panel;
-  o.id = 1;
-  o.mesh = m.mesh;
-  o.pose = pose;
-  o.material.albedo = 0.55f;      // dull grey primer
-  o.material.specular = 0.06f;    // soft, broad lobe
-  o.material.shininess = 5.0f;
-  return o;
-}
-
 struct StereoRenderer {
   const StereoRig* rig;
   ViewRenderer left, right;

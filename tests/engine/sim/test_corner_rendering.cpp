@@ -18,25 +18,12 @@
 namespace pm::sim {
 namespace {
 
-Object door(const PanelModel& m) {
-  Object o;
-  o.shape = Shape::Mesh;
-  o.category = Category::Panel;
-  o.id = 1;
-  o.mesh = m.mesh;
-  o.pose = initPanelPose();
-  o.material.albedo = 0.55f;  // the station simulator's primer
-  o.material.specular = 0.06f;
-  o.material.shininess = 5.0f;
-  return o;
-}
-
 // cornerSubPix (9x9, thesis 4.2.1's window) from the truth pixel + (0.6, -0.4) on the noise-free,
 // blur-0.7 render: x-disparity error against truth of each of the 8 window-flange MFs.
 std::vector<double> disparityErrors(const RenderOptions& opt) {
   const PanelModel panel = makePanel("door");
   const StereoRig rig = defaultSspmeRig();
-  const std::vector<Object> objs = {door(panel)};
+  const std::vector<Object> objs = {panelObject(panel, initPanelPose())};
   double x[2][8];
   for (int v = 0; v < 2; ++v) {
     const PinholeCamera& cam = v == 0 ? rig.left : rig.right;
