@@ -15,6 +15,7 @@ target_sources(pm_engine PRIVATE
   silhouette_rematch.cpp
   topology_buffers.cpp
   motion_prior.cpp
+  arrival_velocity.cpp
   lk_registration.cpp
   coarse_gate.cpp
   signature_patch.cpp

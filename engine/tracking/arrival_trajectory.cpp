@@ -170,17 +170,23 @@ ClosestApproach ArrivalTrajectory::predict(double t_now) const {
   const double t0 = frames_.back().t;
   ViewFit fit[2];
   const std::vector<Vec2>* u = u_;
+  double first_t = t0;  // the earliest frame with an observation
   for (int v = 0; v < 2; ++v) {
     if (u[v].empty()) return out;
     std::vector<Observation> obs;
     for (const Frame& f : frames_)
       for (size_t i = 0; i < f.offsets[v].size() && i < u[v].size(); ++i)
-        if (i < f.matched[v].size() && f.matched[v][i])
+        if (i < f.matched[v].size() && f.matched[v][i]) {
           obs.push_back({Eigen::Vector4d(1.0, f.t - t0, u[v][i].x(), u[v][i].y()), f.offsets[v][i]});
+          first_t = std::min(first_t, f.t);
+        }
     fit[v] = fitView(obs, options_);
     out.sigma_px[v] = fit[v].sigma;
     if (!fit[v].ok) return out;
+    out.velocity_px_s[v] = fit[v].velocity();
+    out.velocity_se_px_s[v] = fit[v].sigma * std::sqrt(std::max(0.0, fit[v].cov(1, 1)));
   }
+  out.span_s = t0 - first_t;
   // W(t) = max over views and MFs of |offset_i(t)|: convex, minimized between the smallest and the
   // largest of the per-MF minimizers (outside that range every term grows the same way).
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;

@@ -29,6 +29,13 @@ struct ClosestApproach {
   double now_px = 0.0;    // predicted worst-MF offset at the time asked for
   double sigma_px[2] = {0.0, 0.0};  // robust residual scale per view
   int frames = 0;         // frames fitted
+  // Per view (valid only): the velocity b of the MF pattern's centre (px/s), its standard error
+  // per axis (px/s, sigma * sqrt((N^-1)_bb), the same for both axes), and the time from the
+  // first fitted frame to the latest (s). MotionPriorOptions::seed_from_arrival turns them into
+  // the panel's velocity (arrival_velocity.h).
+  Vec2 velocity_px_s[2] = {Vec2::Zero(), Vec2::Zero()};
+  double velocity_se_px_s[2] = {0.0, 0.0};
+  double span_s = 0.0;
 };
 
 // Whether the frame at time t (the station's frame period `period`, s) is the one to fire in: the

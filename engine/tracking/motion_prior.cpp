@@ -65,6 +65,24 @@ void MotionPrior::record(double elapsed_s, const RigidTransform& pose, const Mat
   while (history_.size() > size_t(std::max(1, options_.velocity_frames)) + 1) history_.pop_front();
 }
 
+bool MotionPrior::seedVelocity(const Vec3& velocity, const Mat3& covariance, double span_s) {
+  if (!options_.enabled || !options_.seed_from_arrival || history_.size() != 1 || !(span_s > 0.0) ||
+      !std::isfinite(span_s) || !velocity.allFinite() || !covariance.allFinite())
+    return false;
+  const Sample& a = history_.back();
+  Sample b;
+  b.pose = {a.pose.R, a.pose.t - velocity * span_s};  // a translation: the anchor moves by the same
+  b.t_s = a.t_s - span_s;
+  // The extrapolation a + s (a - b) adds s^2 cov_b to (1 + s)^2 cov_a: with cov_b the velocity's
+  // alone (a's own error is in cov_a) that is elapsed^2 x the velocity's covariance, and the
+  // rotation the rate's. (The pose part is over-stated by (1 + s)^2 against 1, as the class does.)
+  const double rot = options_.arrival_max_curvature_deg_per_cm * kDeg * velocity.norm() * 100.0 * span_s;
+  b.covariance.block<3, 3>(0, 0) = rot * rot * Mat3::Identity();
+  b.covariance.block<3, 3>(3, 3) = covariance * span_s * span_s;
+  history_.push_front(b);
+  return true;
+}
+
 MotionPrior::Share MotionPrior::share(const PosePrior& prior, const RigidTransform& pose, const Matrix6& information) {
   const Matrix6 h = anchorInformation(information, pose, prior.anchor, 1.0);
   const Eigen::GeneralizedSelfAdjointEigenSolver<Matrix6> es(prior.information, h + prior.information);

@@ -31,6 +31,13 @@ class MotionPrior {
   void record(double elapsed_s, const RigidTransform& pose, const Matrix6& information, const PosePrior* prior);
   // A frame without a fit: nothing to extrapolate from until two fits are recorded again.
   void reset() { history_.clear(); }
+  // MotionPriorOptions::seed_from_arrival: with exactly one pose recorded, the panel's velocity
+  // measured before it (m/s, CamR; covariance (m/s)^2) over `span_s` seconds becomes the
+  // history's oldest pose: the recorded one moved back by velocity x span_s, span_s earlier,
+  // its translation uncertain by covariance x span_s^2 and its rotation by the rate
+  // arrival_max_curvature_deg_per_cm x |velocity| over span_s. Returns whether it was added (not when
+  // disabled, with another history size, or a non-finite or non-positive input).
+  bool seedVelocity(const Vec3& velocity, const Mat3& covariance, double span_s);
 
   // Per pose direction, the prior's share of the estimate (generalized eigenvalues of the
   // prior's information against prior + measurements, anchor coordinates): 0 = the MFs alone

@@ -151,6 +151,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
         auto start = [&](const cv::Mat& l, const cv::Mat& r, const ReinitializationResult& x) {
           TrackingStart s{l, r, x.mf_left, x.mf_right, init.init_left, init.init_right, init.mf_left,
                           init.mf_right, init.mf_3d};
+          s.arrival = det->approach;  // MotionPriorOptions::seed_from_arrival
           if (options.reinitialization.start_fit_measured_only) {
             s.predicted_left = x.predicted_left;
             s.predicted_right = x.predicted_right;

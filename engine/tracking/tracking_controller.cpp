@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/geometry/rigid_motion.h"
+#include "engine/tracking/arrival_velocity.h"
 #include "engine/tracking/coarse_supervisor.h"
 #include "engine/tracking/motion_estimator.h"
 #include "engine/tracking/reference_registration.h"
@@ -154,8 +155,20 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
     c.last_.events.insert(c.last_.events.end(), events.begin(), events.end());
     c.last_.fine_path = fine.path;
     c.motion_prior_ = MotionPrior(c.reference_.cloud.rowwise().mean(), options.motion_prior);
-    if (fine.reference_to_current)
+    if (fine.reference_to_current) {
       c.motion_prior_.record(kNaN, *fine.reference_to_current, fine.information, nullptr);
+      // MotionPriorOptions::seed_from_arrival: the velocity object detection measured.
+      const ArrivalVelocity v = arrivalVelocity(rig, set.mf_3d, start.arrival);
+      if (v.valid && c.motion_prior_.seedVelocity(v.velocity, v.covariance, v.span_s)) {
+        char detail[160];
+        std::snprintf(detail, sizeof detail,
+                      "seeded from the arrival over %.1f s: velocity %.2f %.2f %.2f mm/s, sigma %.2f %.2f %.2f mm/s",
+                      v.span_s, v.velocity.x() * 1e3, v.velocity.y() * 1e3, v.velocity.z() * 1e3,
+                      std::sqrt(v.covariance(0, 0)) * 1e3, std::sqrt(v.covariance(1, 1)) * 1e3,
+                      std::sqrt(v.covariance(2, 2)) * 1e3);
+        c.last_.events.push_back({"motion_prior_seeded", View::Right, -1, detail});
+      }
+    }
     // A fused MF's set-up window was seen from that other viewpoint too (bevel faces foreshortened
     // and lit differently): its reference window is the start frame's, at the supervised start
     // position (ReferenceRegistrationOptions::start_appearance).

@@ -14,6 +14,7 @@
 
 #include "engine/core/expected.h"
 #include "engine/geometry/stereo_rig.h"
+#include "engine/tracking/arrival_trajectory.h"
 #include "engine/tracking/coarse_supervisor.h"
 #include "engine/tracking/events.h"
 #include "engine/tracking/fine_supervisor.h"
@@ -37,6 +38,10 @@ struct TrackingStart {
   // placed by its rigid motion (ReinitializationResult::predicted_left/right). They do not
   // steer the start frame's fine-supervision fit; the model re-projects them instead.
   std::vector<bool> predicted_left, predicted_right;
+  // Optional (default: not valid): object detection's arrival trajectory at the detection frame
+  // (ArrivalDecision::approach), whose velocity seeds the motion prior
+  // (MotionPriorOptions::seed_from_arrival).
+  ClosestApproach arrival;
 };
 
 struct TrackedFrame {

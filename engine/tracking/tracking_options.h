@@ -251,6 +251,22 @@ struct MotionPriorOptions {
   // 0.76 mm against no prior, 0.3 deg/s by 0.46 mm (the prior's share in the tilt/depth
   // direction 0.45 -> 0.3), with the same door-all results (seeds 4, 5, 6, 12).
   double rotation_sigma_deg_per_s = 0.3;
+  // Our addition: right after re-initialization the history holds one pose, so the first frame
+  // has no prior and the next ones extrapolate a velocity from the frames just after it, which an
+  // occluder often leaves with few MFs in both views (door-all seeds 3 and 6, frames 9-11: 3-5
+  // MFs, the fitted depth 5-10 mm off, 7-12 mm inter-frame translation errors when the MFs
+  // re-emerge). Object detection has measured the arriving panel's image velocity over the
+  // frames before (ArrivalTrajectory; thesis 6.4.2's constant motion of the sled), which gives
+  // its 3D velocity (arrival_velocity.h): the start pose moved back by that velocity over the
+  // arrival frames' span is put in the history as its oldest pose, with the velocity's
+  // covariance, until velocity_frames tracked poses replace it.
+  bool seed_from_arrival = true;
+  // The arrival measures no rotation: the seeded pose's rotation is the start pose's, uncertain
+  // by the panel's rotation rate over the span, which a curve sets to its curvature times the
+  // speed. This is the sharpest curvature of the line (SPEC: 54 cm of travel; the simulator's
+  // curve_deg up to +-30 deg: 30 / 54 deg/cm), times the arrival's measured speed (door at 1.5
+  // cm/s: 0.83 deg/s), taken as one standard deviation.
+  double arrival_max_curvature_deg_per_cm = 30.0 / 54.0;
 };
 
 struct TrackingOptions {

@@ -50,7 +50,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReferenceRegistrationOptions, en
                                                 one_view_matches)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MotionPriorOptions, enabled, velocity_frames, image_sigma_px,
                                                 along_sigma_mm_per_s, across_sigma_mm_per_s,
-                                                rotation_sigma_deg_per_s)
+                                                rotation_sigma_deg_per_s, seed_from_arrival,
+                                                arrival_max_curvature_deg_per_cm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackingOptions, supervision, lk, coarse, fine, vnc, reference,
                                                 motion_prior, sampson_iterations, triangulation, motion)
 

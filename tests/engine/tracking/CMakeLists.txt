@@ -102,7 +102,8 @@ panelmark_test(test_start_model_fusion
   LIBS pm_engine
   LABELS engine tracking)
 # The constant-velocity motion prior: its prediction, and its effect in the pose fit when few /
-# all MFs are measured in both views (synthetic projections, no renders).
+# all MFs are measured in both views; the arrival velocity seeding it after re-initialization
+# (synthetic projections, no renders).
 panelmark_test(test_motion_prior
   SOURCES test_motion_prior.cpp
   LIBS pm_engine
