@@ -10,6 +10,7 @@ target_sources(pm_engine PRIVATE
   corner_model_fit.cpp
   hole_centre_refinement.cpp
   noise_estimate.cpp
+  noise_scaled_options.cpp
   silhouette_corner_refinement.cpp
   silhouette_edge_run.cpp
   silhouette_rematch.cpp

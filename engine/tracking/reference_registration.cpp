@@ -1,5 +1,6 @@
 #include "engine/tracking/reference_registration.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -9,18 +10,29 @@
 namespace pm {
 namespace {
 
-// Bilinear grey value at (x, y); false outside the image (with a one-pixel margin).
-bool sample(const cv::Mat& img, double x, double y, double& v) {
+// Variance factor of a bilinear sample at sub-pixel fractions (fx, fy): the weights' squares.
+double bilinearVarianceFactor(double fx, double fy) {
+  return ((1 - fx) * (1 - fx) + fx * fx) * ((1 - fy) * (1 - fy) + fy * fy);
+}
+
+// Bilinear grey value at (x, y); false outside the image (with a one-pixel margin). Adds the
+// sample's noise variance factor to *variance_factor when given.
+bool sample(const cv::Mat& img, double x, double y, double& v, double* variance_factor = nullptr) {
   if (!(x >= 0.0 && y >= 0.0 && x < img.cols - 1.0 && y < img.rows - 1.0)) return false;
   const int x0 = int(x), y0 = int(y);
   const double fx = x - x0, fy = y - y0;
+  if (variance_factor) *variance_factor += bilinearVarianceFactor(fx, fy);
   const uchar* r0 = img.ptr<uchar>(y0) + x0;
   const uchar* r1 = img.ptr<uchar>(y0 + 1) + x0;
   v = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
   return true;
 }
 
-double zncc(const std::vector<double>& a, const std::vector<double>& b) {
+// ZNCC of `a` and `b`; with noise variances var_a / var_b (grey^2 per sample) the correlation of
+// the underlying signals (Spearman's correction for attenuation: noise independent of the signal
+// and between the windows adds to each window's variance, not to their covariance). -1 when a
+// window holds no variance beyond its noise.
+double zncc(const std::vector<double>& a, const std::vector<double>& b, double var_a = 0.0, double var_b = 0.0) {
   const double n = double(a.size());
   double ma = 0, mb = 0;
   for (size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
@@ -30,7 +42,10 @@ double zncc(const std::vector<double>& a, const std::vector<double>& b) {
     const double da = a[i] - ma, db = b[i] - mb;
     sab += da * db, saa += da * da, sbb += db * db;
   }
-  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : -1.0;
+  // The sums of squared deviations from the window's mean hold (n - 1) noise variances.
+  saa -= (n - 1.0) * var_a, sbb -= (n - 1.0) * var_b;
+  if (!(saa > 0 && sbb > 0)) return -1.0;
+  return std::min(1.0, sab / std::sqrt(saa * sbb));
 }
 
 }  // namespace
@@ -63,7 +78,7 @@ Eigen::Matrix2d patternAffine(const std::vector<Vec2>& from, const std::vector<V
 
 ReferenceMatch registerToReference(const cv::Mat& reference, const Vec2& reference_mf, const cv::Mat& current,
                                    const Vec2& start, const Eigen::Matrix2d& A,
-                                   const ReferenceRegistrationOptions& o) {
+                                   const ReferenceRegistrationOptions& o, double excess_noise_variance) {
   ReferenceMatch out;
   out.position = start;
   if (reference.empty() || current.empty() || reference.type() != CV_8UC1 || current.type() != CV_8UC1 ||
@@ -73,10 +88,11 @@ ReferenceMatch registerToReference(const cv::Mat& reference, const Vec2& referen
   const Eigen::Matrix2d Ai = A.inverse();
   // The reference window, warped into the current frame's geometry: T(x) = R(r + A^-1 x).
   std::vector<double> T(static_cast<size_t>(m)), P(static_cast<size_t>(pw * pw));
+  double t_variance_factor = 0.0;  // summed over the window (the excess noise's share in T)
   for (int y = -h, k = 0; y <= h; ++y)
     for (int x = -h; x <= h; ++x, ++k) {
       const Vec2 p = reference_mf + Ai * Vec2(x, y);
-      if (!sample(reference, p.x(), p.y(), T[size_t(k)])) return out;
+      if (!sample(reference, p.x(), p.y(), T[size_t(k)], &t_variance_factor)) return out;
     }
   // The current window with a one-pixel rim (for central differences) at `c`: every pixel has
   // the same sub-pixel fraction, so the bilinear weights are shared.
@@ -146,7 +162,14 @@ ReferenceMatch registerToReference(const cv::Mat& reference, const Vec2& referen
   for (int y = -h, k = 0; y <= h; ++y)
     for (int x = -h; x <= h; ++x, ++k) I[size_t(k)] = at(x, y);
   out.position = c;
-  out.zncc = zncc(T, I);
+  if (excess_noise_variance > 0.0) {
+    // Bilinear interpolation averages the noise: T's factor per sample, I's shared by the window.
+    const double gx = c.x() - (h + 1), gy = c.y() - (h + 1);
+    const double i_factor = bilinearVarianceFactor(gx - std::floor(gx), gy - std::floor(gy));
+    out.zncc = zncc(T, I, excess_noise_variance * t_variance_factor / m, excess_noise_variance * i_factor);
+  } else {
+    out.zncc = zncc(T, I);
+  }
   out.shift_px = (c - start).norm();
   out.accepted = converged && out.zncc >= o.min_zncc && out.shift_px <= o.max_shift_px;
   return out;

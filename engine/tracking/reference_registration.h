@@ -24,7 +24,7 @@ namespace pm {
 struct ReferenceMatch {
   bool accepted = false;        // converged, zncc >= min_zncc, shift <= max_shift_px
   Vec2 position = Vec2::Zero(); // registered position (image pixels)
-  double zncc = -1.0;           // of the warped reference window and the current one
+  double zncc = -1.0;           // of the warped reference window and the current one (noise-corrected)
   double shift_px = 0.0;        // |position - start|
 };
 
@@ -39,8 +39,11 @@ double referenceFusionGain(double step_sigma, double match_sigma);
 
 // One MF: `reference` / `current` grey CV_8UC1; `reference_mf` in the reference frame, `start`
 // in the current frame; `A` maps reference offsets to current offsets around the MF.
+// `excess_noise_variance` (grey^2, NoiseScaling in noise_scaled_options.h): the image noise beyond
+// the one min_zncc was set at, in both images; the ZNCC is that of the windows with it removed
+// (its share after the bilinear sampling), so heavy sensor noise does not refuse a true match.
 ReferenceMatch registerToReference(const cv::Mat& reference, const Vec2& reference_mf, const cv::Mat& current,
                                    const Vec2& start, const Eigen::Matrix2d& A,
-                                   const ReferenceRegistrationOptions& options);
+                                   const ReferenceRegistrationOptions& options, double excess_noise_variance = 0.0);
 
 }  // namespace pm

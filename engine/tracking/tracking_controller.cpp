@@ -80,14 +80,27 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
   if (!left) return left.error();
   auto right = c.checkFrame(start.right, rig.right, "right start");
   if (!right) return right.error();
+  if (options.supervision && options.noise.measure) {
+    // ImageNoiseOptions: the thresholds the sensor noise sets, at this sensor's noise.
+    const double sl = mfRegionNoiseSigma(*left, start.mf_left, options.noise.roi_margin_px);
+    const double sr = mfRegionNoiseSigma(*right, start.mf_right, options.noise.roi_margin_px);
+    c.noise_ = noiseScaling(std::sqrt(0.5 * (sl * sl + sr * sr)), options);
+    c.options_ = scaleTrackingOptionsToNoise(options, c.noise_);
+    char detail[200];
+    std::snprintf(detail, sizeof detail,
+                  "%.2f grey (CamL %.2f, CamR %.2f) against the %.2f the thresholds assume: %s", c.noise_.measured_sigma_grey,
+                  sl, sr, c.noise_.assumed_sigma_grey,
+                  c.noise_.ratio > 1.0 ? "reference ZNCC noise-corrected, drift gate and image sigma scaled" : "unchanged");
+    c.last_.events.push_back({"image_noise", View::Left, -1, detail});
+  }
 
-  const int sampson = options.supervision ? options.sampson_iterations : 0;
+  const int sampson = c.options_.supervision ? c.options_.sampson_iterations : 0;
   StereoMeasurement m = measureStereo(rig, c.F_, start.mf_left, start.mf_right, sampson,
-                                      options.triangulation);
+                                      c.options_.triangulation);
   if (m.failed > 0)
     return makeError("tracking: " + std::to_string(m.failed) +
                      " start MFs cannot be triangulated (missing, or behind the cameras)");
-  const bool setup_model = options.supervision && options.fine.setup_reference &&
+  const bool setup_model = c.options_.supervision && c.options_.fine.setup_reference &&
                            size_t(start.setup_cloud.cols()) == n && start.setup_mf_left.size() == n &&
                            start.setup_mf_right.size() == n && !start.setup_left.empty() &&
                            !start.setup_right.empty();
@@ -120,12 +133,12 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
     std::vector<bool> measured_both(n);  // the fusion takes MFs measured in both views only
     for (size_t i = 0; i < n; ++i) measured_both[i] = set.measured_left[i] && set.measured_right[i];
     std::vector<SupervisionEvent> events;
-    FineOutcome fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, events);
+    FineOutcome fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, c.options_, set, events);
     // FineSupervisionOptions::start_fusion (start_model_fusion.h): on a turned arrival the
     // set-up cloud's depth errors are lateral errors in the start frame; its verified MFs are
     // fused into the model and the start frame is supervised again against it. The pose and the
     // fused points are refined in turn (each fusion from the set-up cloud, with the latest pose).
-    const FineSupervisionOptions& fo = options.fine;
+    const FineSupervisionOptions& fo = c.options_.fine;
     const StereoPointNoise setup_noise{fo.start_fusion_setup_view_sigma_px, fo.start_fusion_setup_disparity_sigma_px};
     const StereoPointNoise start_noise{fo.start_fusion_start_view_sigma_px, fo.start_fusion_start_disparity_sigma_px};
     std::optional<StartModelFusion> fusion;
@@ -140,7 +153,7 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
       fusion = std::move(f);
       set = measured_set;
       events.clear();
-      fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, options, set, events);
+      fine = superviseFine(rig, c.F_, c.reference_, tl, tr, *left, *right, c.options_, set, events);
     }
     if (fusion)
       for (size_t i = 0; i < n; ++i)
@@ -153,13 +166,13 @@ Expected<TrackingController> TrackingController::create(const StereoRig& rig,
         }
     c.last_.events.insert(c.last_.events.end(), events.begin(), events.end());
     c.last_.fine_path = fine.path;
-    c.motion_prior_ = MotionPrior(c.reference_.cloud.rowwise().mean(), options.motion_prior);
+    c.motion_prior_ = MotionPrior(c.reference_.cloud.rowwise().mean(), c.options_.motion_prior);
     if (fine.reference_to_current)
       c.motion_prior_.record(kNaN, *fine.reference_to_current, fine.information, nullptr);
     // A fused MF's set-up window was seen from that other viewpoint too (bevel faces foreshortened
     // and lit differently): its reference window is the start frame's, at the supervised start
     // position (ReferenceRegistrationOptions::start_appearance).
-    if (options.reference.start_appearance && fusion) {
+    if (c.options_.reference.start_appearance && fusion) {
       c.start_image_[0] = *left;
       c.start_image_[1] = *right;
       c.start_mf_[0] = set.mf_left;
@@ -202,7 +215,8 @@ std::array<std::vector<bool>, 2> TrackingController::correctAgainstReference(con
     for (size_t i = 0; i < view.positions.size() && i < ref_mf.size(); ++i) {
       const bool from_start = i < start_appearance_.size() && start_appearance_[i];
       match[v].push_back(registerToReference(from_start ? start_image_[v] : ref_img, from_start ? start_mf_[v][i] : ref_mf[i],
-                                             v == 0 ? left : right, view.positions[i], from_start ? A_start : A, o));
+                                             v == 0 ? left : right, view.positions[i], from_start ? A_start : A, o,
+                                             noise_.excess_variance_grey2));
     }
   }
   const std::vector<bool> lk_measured[2] = {coarse.view[0].measured, coarse.view[1].measured};

@@ -19,6 +19,7 @@
 #include "engine/tracking/fine_supervisor.h"
 #include "engine/tracking/lk_tracker.h"
 #include "engine/tracking/motion_prior.h"
+#include "engine/tracking/noise_scaled_options.h"
 #include "engine/tracking/tracking_options.h"
 
 namespace pm {
@@ -72,7 +73,10 @@ class TrackingController {
   Expected<TrackedFrame> track(const cv::Mat& left, const cv::Mat& right, double motion_steps, double elapsed_s);
 
   const TrackedFrame& last() const { return last_; }
+  // The options in use: the given ones, adapted to the start frames' noise (options.noise).
   const TrackingOptions& options() const { return options_; }
+  // The start frames' measured noise and the scaling it set (all 1 / 0 without options.noise.measure).
+  const NoiseScaling& noise() const { return noise_; }
   int mfCount() const { return int(last_.mf_left.size()); }
   const FineReference& reference() const { return reference_; }
 
@@ -89,6 +93,7 @@ class TrackingController {
   StereoRig rig_;
   Mat3 F_ = Mat3::Identity();
   TrackingOptions options_;
+  NoiseScaling noise_;  // options.noise: measured on the start frames
   FineReference reference_;
   FramePyramid pyramid_[2];
   TopologyBuffers topology_[2];

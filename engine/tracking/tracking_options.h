@@ -253,6 +253,35 @@ struct MotionPriorOptions {
   double rotation_sigma_deg_per_s = 0.3;
 };
 
+// Our addition: the image-space thresholds above were set on renders at the simulator's default
+// sensor noise (sigma = 2 grey levels at grey 128, issue 5's figure). With `measure` on
+// (supervised mode), the tracking controller measures the noise of its start frames
+// (estimateNoiseSigma, noise_estimate.h, over the MFs' bounding box plus roi_margin_px in each
+// view, the RMS of the two views) and, where it exceeds thresholds_sigma_grey, adapts what that
+// noise sets (noise_scaled_options.h): (1) the reference match's ZNCC is corrected for the excess
+// noise variance in both windows (the correlation of the underlying signals, Spearman's
+// correction for attenuation), so min_zncc keeps its meaning: at sigma 6 a 25-grey corner's true
+// match correlates at ~0.7 and every match was refused (door-all seed 21, noise.sigma 6: no
+// reference correction after frame 9, a common pose drift to 10 px); (2) fine.image_drift_px and
+// motion_prior.image_sigma_px, a good MF's model miss, grow with the noise: LK's and the match's
+// errors scale with sigma over the corner's gradient, and so does the set-up cloud's error
+// (taken on the same sensor). Not scaled, measured on that run: the LK residual gate (raised by
+// the expected noise part, 2 sigma / sqrt(pi) per pixel, it lets LK tracks onto the robot arm
+// through: 2D max 2.4 -> 2.7 px), the brightness-change test's noise (its fits at sigma 2 are
+// accepted more readily, which door-all's lighting change needs: 2.4 -> 4.6 px) and the coarse
+// tolerances (no effect). Never tightened below the sigma-2 values (which hold appearance change
+// too, not only noise).
+struct ImageNoiseOptions {
+  bool measure = true;
+  int roi_margin_px = 24;  // around the MFs' bounding box: the panel, not the background
+  // The measured noise up to which the thresholds hold as set: the renders they were measured on
+  // read 1.96-2.19 grey (data-v3 seed 1 door-all, door-robot, door-people, fender-people: the
+  // shot-noise part grows on panels brighter than grey 128), plus the estimate's spread. Above
+  // it the tolerances scale by measured / thresholds_sigma_grey and the ZNCC removes
+  // measured^2 - thresholds_sigma_grey^2 of noise variance.
+  double thresholds_sigma_grey = 2.5;
+};
+
 struct TrackingOptions {
   // false = plain pyramidal LK with the residual gate only (`panelmark track --no-supervision`):
   // no coarse or fine supervision, no prediction, no Sampson correction of the tracked points.
@@ -263,6 +292,7 @@ struct TrackingOptions {
   VncOptions vnc;                          // VNC re-matching of drifted MFs (5.4.2.2)
   ReferenceRegistrationOptions reference;  // drift correction against the reference (our addition)
   MotionPriorOptions motion_prior;         // constant-velocity prior on the fine fit (our addition)
+  ImageNoiseOptions noise;                 // thresholds adapted to the measured image noise (our addition)
   int sampson_iterations = 2;      // 5.4.2.1: Sampson's correction applied twice
   TriangulationMethod triangulation = TriangulationMethod::Linear;  // 5.2: linear (mid-point alt.)
   MotionMethod motion = MotionMethod::Arun;                         // 5.3: Arun (Kuang-Liu alt.)

@@ -51,8 +51,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReferenceRegistrationOptions, en
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MotionPriorOptions, enabled, velocity_frames, image_sigma_px,
                                                 along_sigma_mm_per_s, across_sigma_mm_per_s,
                                                 rotation_sigma_deg_per_s)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ImageNoiseOptions, measure, roi_margin_px, thresholds_sigma_grey)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackingOptions, supervision, lk, coarse, fine, vnc, reference,
-                                                motion_prior, sampson_iterations, triangulation, motion)
+                                                motion_prior, noise, sampson_iterations, triangulation, motion)
 
 std::string trackingOptionsToJson(const TrackingOptions& o, int indent) {
   return nlohmann::json(o).dump(indent);
@@ -71,6 +72,7 @@ Expected<TrackingOptions> trackingOptionsFromJson(const std::string& text, const
       o->reference.window_px < 3)
     return makeError(source + ": lk.pyramid_levels >= 1, lk.window_px >= 3, vnc sizes >= 1/3, "
                      "reference.window_px >= 3 required");
+  if (o->noise.roi_margin_px < 0) return makeError(source + ": noise.roi_margin_px must be >= 0");
   return o;
 }
 

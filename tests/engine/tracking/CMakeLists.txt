@@ -107,3 +107,8 @@ panelmark_test(test_motion_prior
   SOURCES test_motion_prior.cpp
   LIBS pm_engine
   LABELS engine tracking)
+
+panelmark_test(test_noise_scaled_options
+  SOURCES test_noise_scaled_options.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
