@@ -272,7 +272,7 @@ struct MotionPriorOptions {
 // tolerances (no effect). Never tightened below the sigma-2 values (which hold appearance change
 // too, not only noise).
 struct ImageNoiseOptions {
-  bool measure = true;
+  bool measure = true;     // measure the start frames' noise and adapt the thresholds (supervised mode)
   int roi_margin_px = 24;  // around the MFs' bounding box: the panel, not the background
   // The measured noise up to which the thresholds hold as set: the renders they were measured on
   // read 1.96-2.19 grey (data-v3 seed 1 door-all, door-robot, door-people, fender-people: the
