@@ -11,6 +11,7 @@ target_sources(pm_engine PRIVATE
   hole_centre_refinement.cpp
   noise_estimate.cpp
   noise_scaled_options.cpp
+  setup_quality.cpp
   silhouette_corner_refinement.cpp
   silhouette_edge_run.cpp
   silhouette_rematch.cpp

@@ -52,9 +52,11 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SilhouetteCornerOptions, enabled
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SilhouetteEdgeRunOptions, enabled, segment_px, min_segments,
                                                 max_run_px, band_px, straight_sigma, seed_direction_std_deg,
                                                 max_iterations)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupQualityOptions, noise_warning_sigma_grey, window_px,
+                                                weak_depth_sigma_mm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
                                                 sampson_iterations, stereo_corner, stereo_restore_epipolar_px, silhouette,
-                                                silhouette_run)
+                                                silhouette_run, quality)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArrivalTrajectoryOptions, consensus_inlier_px,
                                                 consensus_max_scale, consensus_min_mfs, min_sigma_px, outlier_sigmas,
                                                 min_velocity_sigmas, max_sigma_periods, passed_sigmas,

@@ -217,6 +217,7 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
   d.patch_rects_right = std::move(pr.rects);
   d.topology_left = makeTopologyBuffers(d.mf_left);
   d.topology_right = makeTopologyBuffers(d.mf_right);
+  rep.quality = assessSetupQuality(d, rig, o.quality, rep.events);
   return rep;
 }
 

@@ -10,6 +10,7 @@
 #include "engine/core/expected.h"
 #include "engine/geometry/stereo_rig.h"
 #include "engine/tracking/events.h"
+#include "engine/tracking/setup_quality.h"
 #include "engine/tracking/initialization_data.h"
 #include "engine/tracking/setup_options.h"
 
@@ -27,6 +28,7 @@ struct SetupReport {
   std::vector<SupervisionEvent> events;       // rejected LK matches, replenished MFs, ...
   std::vector<bool> refined_left, refined_right;  // a Shi-Tomasi corner was found in the window
   double max_epipolar_before_px = 0.0;        // max epipolar distance before Sampson (ideal px)
+  SetupQuality quality;                       // measured noise, weakly determined MFs (setup_quality.h)
 };
 
 // Errors name the input: empty clicks, a click outside the image, frames of different sizes or

@@ -6,6 +6,7 @@
 #include "engine/tracking/hole_centre_refinement.h"
 #include "engine/tracking/initialization_data.h"
 #include "engine/tracking/silhouette_corner_refinement.h"
+#include "engine/tracking/setup_quality.h"
 #include "engine/tracking/silhouette_edge_run.h"
 
 namespace pm {
@@ -262,6 +263,7 @@ struct SetupOptions {
   // Our addition: a silhouette MF that the disk fit leaves unrefined in a view is placed from its
   // two edges' straight runs (silhouette_edge_run.h), seeded by either view's disk fit.
   SilhouetteEdgeRunOptions silhouette_run;
+  SetupQualityOptions quality;  // our addition: the set-up reports its noise and weak MFs (setup_quality.h)
 };
 
 // Detection's arrival rule: the closest-approach prediction (ArrivalTrajectory, our addition).

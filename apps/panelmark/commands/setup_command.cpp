@@ -3,6 +3,7 @@
 // the station store and records the panel type. The work is the station's set-up controller
 // (apps/station/setup_session.h), the same one the GUI calls.
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -80,6 +81,20 @@ int runSetupCommand(const Args& a) {
     j["refined_right"] = rep.refined_right;
     j["max_epipolar_before_px"] = rep.max_epipolar_before_px;
     j["used_store_calibration"] = summary->used_store_calibration;
+    // setup_quality.h: the measured noise and the MFs the noise leaves weakly determined.
+    const SetupQuality& q = rep.quality;
+    auto finite = [](const std::vector<double>& v) {
+      auto a = nlohmann::json::array();
+      for (double x : v) a.push_back(std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr));
+      return a;
+    };
+    j["quality"] = {{"noise_left_grey", q.noise_left_grey},
+                    {"noise_right_grey", q.noise_right_grey},
+                    {"noise_warning", q.noise_warning},
+                    {"view_sigma_left_px", finite(q.view_sigma_left_px)},
+                    {"view_sigma_right_px", finite(q.view_sigma_right_px)},
+                    {"depth_sigma_mm", finite(q.depth_sigma_mm)},
+                    {"weak", q.weak}};
     auto ev = nlohmann::json::array();
     for (const auto& e : rep.events) ev.push_back({{"kind", e.kind}, {"view", viewName(e.view)}, {"mf", e.mf}, {"detail", e.detail}});
     j["events"] = ev;
