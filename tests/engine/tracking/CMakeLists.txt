@@ -112,3 +112,8 @@ panelmark_test(test_noise_scaled_options
   SOURCES test_noise_scaled_options.cpp
   LIBS pm_engine
   LABELS engine tracking)
+
+panelmark_test(test_setup_quality
+  SOURCES test_setup_quality.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
