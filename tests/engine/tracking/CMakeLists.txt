@@ -108,3 +108,13 @@ panelmark_test(test_motion_prior
   SOURCES test_motion_prior.cpp
   LIBS pm_engine
   LABELS engine tracking)
+
+panelmark_test(test_noise_scaled_options
+  SOURCES test_noise_scaled_options.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
+
+panelmark_test(test_setup_quality
+  SOURCES test_setup_quality.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
