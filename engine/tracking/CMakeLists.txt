@@ -23,6 +23,7 @@ target_sources(pm_engine PRIVATE
   object_detector.cpp
   arrival_trajectory.cpp
   zncc_peak.cpp
+  mf_kind_refinement.cpp
   reinitialization_controller.cpp
   mf_local_search.cpp
   mf_vote_search.cpp

@@ -28,6 +28,14 @@ struct TopologyBuffers {
   Eigen::MatrixXd dy;        // y_j - y_i
 };
 
+// How the set-up refined an MF (4.2.1 and our additions): a Shi-Tomasi corner, a round hole's
+// fitted centre (hole_centre_refinement.h), or a silhouette vertex fitted against the background
+// (silhouette_corner_refinement.h). Re-initialization refines each MF the same way (4.2.2).
+enum class MfKind { Corner = 0, Hole = 1, Silhouette = 2 };
+inline const char* mfKindName(MfKind k) {
+  return k == MfKind::Hole ? "hole" : k == MfKind::Silhouette ? "silhouette" : "corner";
+}
+
 struct InitializationData {
   std::string panel_type;
   // Grey 8-bit frames of the panel at its initialization pose, and of the empty scene.
@@ -42,7 +50,10 @@ struct InitializationData {
   // MF, clipped to the image (4.2.4), so a patch may be smaller near a border.
   std::vector<cv::Rect> patch_rects_left, patch_rects_right;
   TopologyBuffers topology_left, topology_right;
+  // Per MF, click order; empty (a folder written before kinds were stored) = every MF a corner.
+  std::vector<MfKind> mf_kind;
 
+  MfKind kind(int i) const { return i >= 0 && size_t(i) < mf_kind.size() ? mf_kind[size_t(i)] : MfKind::Corner; }
   int mfCount() const { return static_cast<int>(mf_left.size()); }
 };
 

@@ -120,6 +120,11 @@ Status writeInitializationFolder(const std::string& dir, const InitializationDat
   j["patch_rects_right"] = rects(d.patch_rects_right);
   j["topology_left"] = buffers(d.topology_left);
   j["topology_right"] = buffers(d.topology_right);
+  if (!d.mf_kind.empty()) {
+    auto kinds = nlohmann::json::array();
+    for (size_t i = 0; i < n; ++i) kinds.push_back(mfKindName(d.kind(int(i))));
+    j["mf_kinds"] = kinds;
+  }
   j["options"] = nlohmann::json::parse(panelTypeConfigToJson(config));
   {
     std::ofstream f(tmp / kInitializationFile);
@@ -168,14 +173,25 @@ Expected<InitializationFolder> readInitializationFolder(const std::string& dir) 
       for (int k = 0; k < 3; ++k) d.mf_3d(k, static_cast<Eigen::Index>(i)) = xyz[i].at(k).get<double>();
     for (const auto& r : j.at("patch_rects_left")) d.patch_rects_left.emplace_back(r.at(0), r.at(1), r.at(2), r.at(3));
     for (const auto& r : j.at("patch_rects_right")) d.patch_rects_right.emplace_back(r.at(0), r.at(1), r.at(2), r.at(3));
+    // Optional: folders written before the kinds were stored hold corners only.
+    if (j.contains("mf_kinds")) {
+      for (const auto& k : j.at("mf_kinds")) {
+        const std::string name = k.get<std::string>();
+        if (name == mfKindName(MfKind::Corner)) d.mf_kind.push_back(MfKind::Corner);
+        else if (name == mfKindName(MfKind::Hole)) d.mf_kind.push_back(MfKind::Hole);
+        else if (name == mfKindName(MfKind::Silhouette)) d.mf_kind.push_back(MfKind::Silhouette);
+        else return makeError(jp.string() + ": mf_kinds: unknown MF kind '" + name + "' (corner, hole or silhouette)");
+      }
+    }
   } catch (const nlohmann::json::exception& e) {
     return makeError(jp.string() + ": " + e.what());
   }
   const size_t n = d.mf_left.size();
   if (n == 0 || d.mf_right.size() != n || static_cast<size_t>(d.mf_3d.cols()) != n ||
-      d.patch_rects_left.size() != n || d.patch_rects_right.size() != n)
+      d.patch_rects_left.size() != n || d.patch_rects_right.size() != n || (!d.mf_kind.empty() && d.mf_kind.size() != n))
     return makeError(jp.string() + ": inconsistent MF counts (mf_left " + std::to_string(n) + ", mf_right " +
-                     std::to_string(d.mf_right.size()) + ", mf_3d " + std::to_string(d.mf_3d.cols()) + ")");
+                     std::to_string(d.mf_right.size()) + ", mf_3d " + std::to_string(d.mf_3d.cols()) + ", mf_kinds " +
+                     std::to_string(d.mf_kind.size()) + ")");
   auto cfg = panelTypeConfigFromJson(j.contains("options") ? j["options"].dump() : "{}", jp.string() + " options");
   if (!cfg) return cfg.error();
   out.config = *cfg;

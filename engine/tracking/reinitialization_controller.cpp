@@ -10,11 +10,13 @@
 
 #include "engine/tracking/coarse_gate.h"
 #include "engine/tracking/lk_registration.h"
+#include "engine/tracking/mf_kind_refinement.h"
 #include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/setup_depth_fusion.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/mf_vote_search.h"
+#include "engine/tracking/noise_estimate.h"
 #include "engine/tracking/rigid_consensus.h"
 #include "engine/tracking/stereo_initialization.h"
 #include "engine/tracking/topology_buffers.h"
@@ -465,12 +467,53 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
       pl = cp.left;
       pr = cp.right;
       std::vector<bool> both(static_cast<size_t>(n), true);  // refined in both views
+      struct Unrefined { int view, mf; std::string detail; };
+      std::vector<Unrefined> unrefined_silhouettes;  // see unrefined_silhouette_from_motion
+      std::vector<SilhouetteCornerResult> fitted_left(static_cast<size_t>(n));  // CamL's fits seed CamR's
+      double model_noise[2] = {-1.0, -1.0};  // per view, estimated for the first model fit
+      // The fitted point may move at most refinement_max_shift_px (tested by the callers), and the
+      // MF window of 4.2.1 at most: the fits' search spans the smaller.
+      const double model_half = std::min(o.refinement.window_px / 2.0, o.refinement_max_shift_px);
+      auto fitKind = [&](int v, int i, MfKind kind, const Vec2& start, const Vec2* corner) {
+        const cv::Mat& grey = v == 0 ? *gl : *gr;
+        if (model_noise[v] < 0.0)
+          model_noise[v] = estimateNoiseSigma(grey(mfRoi(v == 0 ? pl : pr, o.refinement.roi_reserve_px, grey.size())));
+        const KindRefinement k = refineByKind(kind, grey, v == 0 ? init.background_left : init.background_right, start,
+                                              corner, model_half, model_noise[v], o.hole_centre, o.silhouette,
+                                              v == 1 ? &fitted_left[size_t(i)] : nullptr);
+        if (v == 0 && k.silhouette.status == SilhouetteCornerStatus::Refined) fitted_left[size_t(i)] = k.silhouette;
+        return k;
+      };
       for (int v = 0; v < 2; ++v) {
         const View view = v == 0 ? View::Left : View::Right;
         const RefinedMfs& f = v == 0 ? fl : fr;
         std::vector<Vec2>& p = v == 0 ? pl : pr;
         for (int i = 0; i < n; ++i) {
-          const bool matched = v == 0 ? cp.matched_left[i] : cp.matched_right[i];
+          std::vector<bool>::reference matched = v == 0 ? cp.matched_left[i] : cp.matched_right[i];
+          const MfKind kind = o.refine_by_setup_kind ? init.kind(i) : MfKind::Corner;
+          if (kind != MfKind::Corner) {
+            // As at set-up (refine_by_setup_kind): the kind's model, never a Shi-Tomasi corner.
+            both[static_cast<size_t>(i)] = false;
+            const bool corner_near = matched && f.refined[i] && (f.points[i] - p[i]).norm() <= o.refinement_max_shift_px;
+            const KindRefinement k = fitKind(v, i, kind, p[i], corner_near ? &f.points[i] : nullptr);
+            const double shift = (k.point - p[i]).norm();
+            if (k.refined && shift <= o.refinement_max_shift_px) {
+              if (!matched) res.events.push_back({"model_matched", view, i, k.detail + " (from the rigid motion's projection)"});
+              p[i] = k.point;
+              matched = true;
+            } else if (!matched) {
+              (v == 0 ? res.predicted_left : res.predicted_right)[i] = true;
+            } else if (kind == MfKind::Silhouette && o.unrefined_silhouette_from_motion) {
+              unrefined_silhouettes.push_back({v, i, k.detail});
+            } else {
+              std::ostringstream d;
+              d << k.detail;
+              if (k.refined) d << ", " << shift << " px away";
+              d << ": registered position kept";
+              res.events.push_back({"not_refined", view, i, d.str()});
+            }
+            continue;
+          }
           if (!matched) {
             (v == 0 ? res.predicted_left : res.predicted_right)[i] = true;
             both[static_cast<size_t>(i)] = false;
@@ -488,11 +531,55 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
           }
         }
       }
+      {
+        // A silhouette MF its model did not refine: its registration is no measurement of the
+        // vertex (unrefined_silhouette_from_motion), unless the refined motion needs it.
+        long matches = std::count(cp.matched_left.begin(), cp.matched_left.end(), true) +
+                       std::count(cp.matched_right.begin(), cp.matched_right.end(), true);
+        const bool enough = matches - long(unrefined_silhouettes.size()) >= o.consensus_min_inliers;
+        for (const Unrefined& u : unrefined_silhouettes) {
+          const View view = u.view == 0 ? View::Left : View::Right;
+          if (enough) {
+            (u.view == 0 ? cp.matched_left : cp.matched_right)[u.mf] = false;
+            (u.view == 0 ? res.predicted_left : res.predicted_right)[u.mf] = true;
+            res.events.push_back({"not_refined", view, u.mf, u.detail + ": position from the rigid motion"});
+          } else {
+            res.events.push_back({"not_refined", view, u.mf, u.detail + ": registered position kept (too few other matches)"});
+          }
+        }
+      }
       refineStereoCorners(*gl, *gr, pl, pr, both, o.stereo_corner, &res.events);
       // The motion again, from the refined positions (robust weights), and with a tighter check:
       // a match the refined motion does not reproduce is an occluder-biased one.
       StereoMfMatches fm{pl, pr, cp.matched_left, cp.matched_right};
       RigidTransform M = cp.motion;
+      size_t motion_event = res.events.size();
+      for (int pass = 0; pass < 2; ++pass) {
+      if (pass == 1) {
+        // A hole or silhouette MF still unmatched is fitted again from the refined motion's
+        // projection (the consensus motion it was first fitted from can be a few degrees off:
+        // seed 13 of the turned fender, 23.0 deg where the refined motion has 24.9); an accepted
+        // fit is a measurement and the motion is refined once more with it.
+        int added = 0;
+        for (int v = 0; v < 2 && o.refine_by_setup_kind; ++v)
+          for (int i = 0; i < n; ++i) {
+            std::vector<bool>::reference valid = v == 0 ? fm.valid_left[i] : fm.valid_right[i];
+            const MfKind kind = init.kind(i);
+            if (valid || kind == MfKind::Corner) continue;
+            std::vector<Vec2>& p = v == 0 ? pl : pr;
+            const KindRefinement k = fitKind(v, i, kind, p[i], nullptr);
+            if (!k.refined || (k.point - p[i]).norm() > o.refinement_max_shift_px) continue;
+            res.events.push_back({"model_matched", v == 0 ? View::Left : View::Right, i,
+                                  k.detail + " (from the refined motion's projection)"});
+            p[i] = k.point;
+            (v == 0 ? fm.left : fm.right)[i] = k.point;
+            valid = true;
+            (v == 0 ? res.predicted_left : res.predicted_right)[i] = false;
+            ++added;
+          }
+        if (added == 0) break;
+        res.events.erase(res.events.begin() + long(motion_event));  // the first pass's rigid_motion event
+      }
       for (int round = 0; round < 4; ++round) {
         M = refineRigidMotion(rig, init.mf_3d, fm, M, 10, o.consensus_robust_px);
         std::vector<Vec2> ql, qr;
@@ -532,9 +619,11 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
           if (stereo >= 3) res.stereo_pose_sigma_px = maxProjectionSigma(rig, init.mf_3d, both, M, o.match_sigma_px);
           s << "; " << stereo << " MFs matched in both views fix every MF's projection to "
             << res.stereo_pose_sigma_px << " px (1 sigma)";
+          motion_event = res.events.size();
           res.events.push_back({"rigid_motion", View::Left, -1, s.str()});
           break;
         }
+      }
       }
       if (o.setup_depth_fusion) fuseWithSetupMfs(rig, init, M, fm, o, pl, pr, res.events);
     } else {

@@ -189,6 +189,7 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
     const bool silhouette = (i < sil_left.size() && sil_left[i].status == SilhouetteCornerStatus::Refined) ||
                             (i < sil_right.size() && sil_right[i].status == SilhouetteCornerStatus::Refined);
     both[i] = left.refined[i] && stereo->refined[i] && !hole && !silhouette;
+    rep.data.mf_kind.push_back(hole ? MfKind::Hole : silhouette ? MfKind::Silhouette : MfKind::Corner);
   }
   refineStereoCorners(*il, *ir, mfl, mfr, both, o.stereo_corner, &rep.events);
   // 5.4.3.1: Sampson, twice; triangulation.

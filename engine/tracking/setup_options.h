@@ -503,6 +503,32 @@ struct ReinitializationOptions {
     return r;
   }();
   int sampson_iterations = 2;        // 5.4.3.2
+  // Each MF refined as the set-up refined it (thesis 4.2.2: "within the same refinement technique
+  // presented in Section 4.2.1"; InitializationData::mf_kind, mf_kind_refinement.h): the set-up's
+  // hole MFs take the disk fit's centre and its silhouette MFs the vertex fitted against the
+  // stored background, each only within refinement_max_shift_px of the registration; neither
+  // takes the Shi-Tomasi corner nor the stereo corner refinement, as at set-up. An MF the
+  // registration did not match is fitted from the rigid motion's projection, and an accepted fit
+  // is a measurement (a model's acceptance test, not a patch correlation). Why: on the fender
+  // (3 holes, 7 silhouette MFs) the nearest Shi-Tomasi corner of a hole is on its rim, 2.2-3.9 px
+  // from the centre the registration had found within 0.4 px, and the ZNCC match of a
+  // silhouette corner's init patch is pulled by its background; the motion re-fitted to those
+  // put two unmatched silhouette MFs 2.3-3.5 px off (a fender turned 25 deg, door-rotated's path,
+  // seed 12). The door's MFs are all corners: nothing changes there, nor its cost. Only the
+  // set-up's hole / silhouette MFs are fitted (the hole test on every MF was the ~20 ms of
+  // refinement.hole_centre, below): on the fender 14 silhouette fits, CamR's seeded by CamL's
+  // edges, raise re-initialization from ~19 to 65-83 ms of one core (above issue 5's 30 ms,
+  // which the door meets); tracked 0.91/3.45 -> 0.29/0.83 px on that arrival.
+  bool refine_by_setup_kind = true;
+  HoleCentreOptions hole_centre;       // the set-up's hole MFs (the set-up's acceptance tests)
+  SilhouetteCornerOptions silhouette;  // the set-up's silhouette MFs (the set-up's acceptance tests)
+  // A silhouette MF whose vertex fit is not accepted takes the refined rigid motion's projection
+  // instead of its registered position (event "not_refined"), unless that leaves fewer than
+  // consensus_min_inliers matches to re-fit the motion. Why: half of its init patch is background
+  // that moved against the panel, so the patch's ZNCC peak is not the vertex (turned fender,
+  // seed 12: the two unrefined silhouette matches were 3.4 and 5.3 px off, every fitted one
+  // within 0.4 px); a corner's or a hole's patch lies on the panel and keeps its match.
+  bool unrefined_silhouette_from_motion = true;
   // Set-up depth carried through (our addition, issue 5; setup_depth_fusion.h): an MF matched in
   // both views is triangulated from its refined positions and fused with the set-up's 3D MF moved
   // by the re-initialization's rigid motion, each weighted by the information of its two image

@@ -49,6 +49,26 @@ std::vector<Pixel> disk(const cv::Mat& grey, const cv::Mat& bg, const Vec2& star
   return out;
 }
 
+// phi from a table, linearly interpolated (error < 1e-6): the seed grid evaluates it ~450k
+// times per fit, which with erfc was ~10 ms of a ~14 ms fit; the seed only starts the fit, whose
+// Levenberg-Marquardt passes use phi itself.
+double phiSeed(double z) {
+  constexpr double kRange = 8.0;   // phi(-8) < 1e-15
+  constexpr int kPerUnit = 256;
+  constexpr int kSize = static_cast<int>(2 * kRange * kPerUnit) + 1;
+  static const std::vector<double> table = [] {
+    std::vector<double> t(kSize);
+    for (int k = 0; k < kSize; ++k) t[size_t(k)] = phi(-kRange + double(k) / kPerUnit);
+    return t;
+  }();
+  const double x = (z + kRange) * kPerUnit;
+  if (!(x > 0.0)) return 0.0;
+  if (x >= kSize - 1) return 1.0;
+  const int k = static_cast<int>(x);
+  const double f = x - k;
+  return table[size_t(k)] + f * (table[size_t(k) + 1] - table[size_t(k)]);
+}
+
 // Best wedge on the seed grid (blur 1 px, constant panel grey in closed form).
 // `guide`: only its two normals are tried.
 Params seedGrid(const std::vector<Pixel>& px, double half, const SilhouetteCornerOptions& o,
@@ -65,7 +85,7 @@ Params seedGrid(const std::vector<Pixel>& px, double half, const SilhouetteCorne
       const double vx = ix * o.seed_step_px, vy = iy * o.seed_step_px;
       for (int k = 0; k < nd; ++k) {
         const double a = angle(k), c = std::cos(a), s = std::sin(a);
-        for (size_t n = 0; n < px.size(); ++n) ph[k][n] = phi(c * (px[n].dx - vx) + s * (px[n].dy - vy));
+        for (size_t n = 0; n < px.size(); ++n) ph[k][n] = phiSeed(c * (px[n].dx - vx) + s * (px[n].dy - vy));
       }
       for (int k1 = 0; k1 < nd; ++k1)
         for (int k2 = k1 + 1; k2 < nd; ++k2) {
@@ -110,18 +130,32 @@ Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteC
   auto linearize = [&](const Params& p, Normal& n, Params& g) {
     n.setZero();
     g.setZero();
-    const std::array<double, kParams> h = {1e-4, 1e-4, 1e-5, 1e-5, 1e-5, 1e-3, 1e-5, 1e-5};
+    // The model's derivatives in closed form (d model / d param; they were forward differences,
+    // 9 model evaluations per pixel, most of a fit's cost).
+    const double c1 = std::cos(p[2]), s1 = std::sin(p[2]), c2 = std::cos(p[3]), s2 = std::sin(p[3]), blur = p[4];
+    const double inv_sqrt_2pi = 1.0 / std::sqrt(2.0 * M_PI);
     Eigen::Matrix<double, kParams, 1> j;
     for (const auto& v : px) {
-      const double e = residual(p, v);
-      for (int k = 0; k < kParams; ++k) {
-        Params d = p;
-        d[k] += h[k];
-        j[k] = -(residual(d, v) - e) / h[k];  // d model / d param
-      }
-      n += j * j.transpose();
+      const double ex = v.dx - p[0], ey = v.dy - p[1];
+      const double z1 = (c1 * ex + s1 * ey) / blur, z2 = (c2 * ex + s2 * ey) / blur;
+      const double f1 = phi(z1), f2 = phi(z2);
+      const double g1 = std::exp(-0.5 * z1 * z1) * inv_sqrt_2pi, g2 = std::exp(-0.5 * z2 * z2) * inv_sqrt_2pi;
+      const double w = f1 * f2;
+      const double panel = p[5] + p[6] * v.dx + p[7] * v.dy;
+      const double e = v.i - (v.b + w * (panel - v.b));
+      const double k1 = (panel - v.b) * g1 * f2 / blur, k2 = (panel - v.b) * f1 * g2 / blur;  // d model / d (z * s)
+      j[0] = -(k1 * c1 + k2 * c2);
+      j[1] = -(k1 * s1 + k2 * s2);
+      j[2] = k1 * (-s1 * ex + c1 * ey);
+      j[3] = k2 * (-s2 * ex + c2 * ey);
+      j[4] = -(k1 * z1 + k2 * z2);
+      j[5] = w;
+      j[6] = w * v.dx;
+      j[7] = w * v.dy;
+      n.selfadjointView<Eigen::Lower>().rankUpdate(j);
       g += j * e;
     }
+    n.triangularView<Eigen::StrictlyUpper>() = n.transpose();
     // Fixed parameters: identity rows, no gradient.
     auto fix = [&](int k) { n.row(k).setZero(); n.col(k).setZero(); n(k, k) = 1.0; g[k] = 0.0; };
     if (guided) {
@@ -180,7 +214,8 @@ const char* silhouetteCornerStatusName(SilhouetteCornerStatus s) {
 
 SilhouetteCornerResult refineSilhouetteCorner(const cv::Mat& grey, const cv::Mat& bg, const Vec2& start, double half,
                                               double noise_sigma, const SilhouetteCornerOptions& o,
-                                              bool start_is_corner, const SilhouetteCornerResult* guide) {
+                                              bool start_is_corner, const SilhouetteCornerResult* guide,
+                                              bool guide_fixes_edges) {
   SilhouetteCornerResult out{start};
   if (!o.enabled) return out;
   out.status = SilhouetteCornerStatus::OutsideImage;
@@ -192,12 +227,13 @@ SilhouetteCornerResult refineSilhouetteCorner(const cv::Mat& grey, const cv::Mat
   if (!inside) return out;
   out.status = SilhouetteCornerStatus::NoFit;
   if (guide && guide->status != SilhouetteCornerStatus::Refined) guide = nullptr;
-  Fit fit = levenbergMarquardt(wide, seedGrid(wide, half, o, guide), o, guide != nullptr);
+  const bool fixed = guide != nullptr && guide_fixes_edges;
+  Fit fit = levenbergMarquardt(wide, seedGrid(wide, half, o, guide), o, fixed);
   if (!fit.ok) return out;
   // Second pass on the arms' disk around the fitted vertex.
   const std::vector<Pixel> near = disk(grey, bg, start, start + fit.q.head<2>(), o.arm_px, &inside);
   if (!inside) return out;
-  fit = levenbergMarquardt(near, fit.q, o, guide != nullptr);
+  fit = levenbergMarquardt(near, fit.q, o, fixed);
   if (!fit.ok) return out;
   const Params& q = fit.q;
   out.normal_rad[0] = q[2];

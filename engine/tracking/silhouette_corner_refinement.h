@@ -87,9 +87,12 @@ struct SilhouetteCornerResult {
 // kept (the views, ~8 deg apart, see a silhouette's edges at the same image angles to ~1-2 deg:
 // fender seed 1-2 interior angles differ by 0.1-2.5 deg), leaving the vertex and the panel's
 // shading to fit: a corner too faint for the full fit in this view can still be placed.
+// `guide_fixes_edges` false: the guide's edges only seed the fit (in place of the seed grid's 16
+// directions, most of a fit's cost), and the fit refines them with the vertex.
 SilhouetteCornerResult refineSilhouetteCorner(const cv::Mat& grey, const cv::Mat& background, const Vec2& start,
                                               double window_half_px, double noise_sigma,
                                               const SilhouetteCornerOptions& options, bool start_is_corner = true,
-                                              const SilhouetteCornerResult* guide = nullptr);
+                                              const SilhouetteCornerResult* guide = nullptr,
+                                              bool guide_fixes_edges = true);
 
 }  // namespace pm

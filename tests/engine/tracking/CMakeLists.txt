@@ -41,6 +41,12 @@ panelmark_test(test_turned_fender_sim
   SOURCES test_turned_fender_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# The same turned fender re-initialized at its detection frame: each MF refined as at set-up
+# (hole centre, silhouette vertex), and the MF kinds in the initialization folder.
+panelmark_test(test_turned_fender_reinit_sim
+  SOURCES test_turned_fender_reinit_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
 # Object detection on simulator arrivals: the criterion frame (door-clean) and the arrival rule
 # for a turned, closer panel (door-rotated); renders its own 12-frame datasets.
 panelmark_test(test_detection_sim

@@ -8,7 +8,10 @@
 // noise (0.38 px per view, 0.36 disparity) the fusion took its start MFs for better than the
 // set-up cloud and MF 8 (a hole) started 2.8 / 3.0 px off in CamL / CamR. Re-initialized at the
 // set-up pose, the fender's MFs differ from the set-up's by ~1 px RMS per axis (the door's: 0.02),
-// so its start noise is ~1.1 px and the set-up cloud stays the model.
+// so its start noise is ~1.1 px and the set-up cloud stays the model. Since re-initialization
+// refines each MF as the set-up does (ReinitializationOptions::refine_by_setup_kind,
+// test_turned_fender_reinit_sim) the fender's offset is ~0 px as well: the start noise stays the
+// door's floor and the start-frame bar below is met by the re-initialization itself.
 
 #include <algorithm>
 #include <cstdio>
