@@ -36,6 +36,14 @@ inline const char* mfKindName(MfKind k) {
   return k == MfKind::Hole ? "hole" : k == MfKind::Silhouette ? "silhouette" : "corner";
 }
 
+// A silhouette MF's two edges in one view as the set-up fitted them (silhouette_corner_refinement.h):
+// inward normals (image angles, radians) and the edge blur (px). Re-initialization seeds its fit
+// with them, moved by the rigid motion, instead of searching 16 directions. blur_px 0 = not fitted.
+struct SilhouetteEdges {
+  double normal_rad[2] = {0.0, 0.0};
+  double blur_px = 0.0;
+};
+
 struct InitializationData {
   std::string panel_type;
   // Grey 8-bit frames of the panel at its initialization pose, and of the empty scene.
@@ -52,6 +60,8 @@ struct InitializationData {
   TopologyBuffers topology_left, topology_right;
   // Per MF, click order; empty (a folder written before kinds were stored) = every MF a corner.
   std::vector<MfKind> mf_kind;
+  // Per MF, click order (entries of non-silhouette MFs unset); empty = none stored.
+  std::vector<SilhouetteEdges> silhouette_edges_left, silhouette_edges_right;
 
   MfKind kind(int i) const { return i >= 0 && size_t(i) < mf_kind.size() ? mf_kind[size_t(i)] : MfKind::Corner; }
   int mfCount() const { return static_cast<int>(mf_left.size()); }

@@ -125,6 +125,13 @@ Status writeInitializationFolder(const std::string& dir, const InitializationDat
     for (size_t i = 0; i < n; ++i) kinds.push_back(mfKindName(d.kind(int(i))));
     j["mf_kinds"] = kinds;
   }
+  for (int v = 0; v < 2; ++v) {
+    const std::vector<SilhouetteEdges>& edges = v == 0 ? d.silhouette_edges_left : d.silhouette_edges_right;
+    if (edges.size() != n) continue;
+    auto a = nlohmann::json::array();
+    for (const SilhouetteEdges& e : edges) a.push_back({e.normal_rad[0], e.normal_rad[1], e.blur_px});
+    j[v == 0 ? "silhouette_edges_left" : "silhouette_edges_right"] = a;
+  }
   j["options"] = nlohmann::json::parse(panelTypeConfigToJson(config));
   {
     std::ofstream f(tmp / kInitializationFile);
@@ -183,15 +190,27 @@ Expected<InitializationFolder> readInitializationFolder(const std::string& dir) 
         else return makeError(jp.string() + ": mf_kinds: unknown MF kind '" + name + "' (corner, hole or silhouette)");
       }
     }
+    // Optional: [normal 1, normal 2 (rad), blur (px)] per MF.
+    for (int v = 0; v < 2; ++v) {
+      const char* key = v == 0 ? "silhouette_edges_left" : "silhouette_edges_right";
+      if (!j.contains(key)) continue;
+      std::vector<SilhouetteEdges>& edges = v == 0 ? d.silhouette_edges_left : d.silhouette_edges_right;
+      for (const auto& e : j.at(key))
+        edges.push_back({{e.at(0).get<double>(), e.at(1).get<double>()}, e.at(2).get<double>()});
+    }
   } catch (const nlohmann::json::exception& e) {
     return makeError(jp.string() + ": " + e.what());
   }
   const size_t n = d.mf_left.size();
   if (n == 0 || d.mf_right.size() != n || static_cast<size_t>(d.mf_3d.cols()) != n ||
-      d.patch_rects_left.size() != n || d.patch_rects_right.size() != n || (!d.mf_kind.empty() && d.mf_kind.size() != n))
+      d.patch_rects_left.size() != n || d.patch_rects_right.size() != n || (!d.mf_kind.empty() && d.mf_kind.size() != n) ||
+      (!d.silhouette_edges_left.empty() && d.silhouette_edges_left.size() != n) ||
+      (!d.silhouette_edges_right.empty() && d.silhouette_edges_right.size() != n))
     return makeError(jp.string() + ": inconsistent MF counts (mf_left " + std::to_string(n) + ", mf_right " +
                      std::to_string(d.mf_right.size()) + ", mf_3d " + std::to_string(d.mf_3d.cols()) + ", mf_kinds " +
-                     std::to_string(d.mf_kind.size()) + ")");
+                     std::to_string(d.mf_kind.size()) + ", silhouette_edges_left " +
+                     std::to_string(d.silhouette_edges_left.size()) + ", silhouette_edges_right " +
+                     std::to_string(d.silhouette_edges_right.size()) + ")");
   auto cfg = panelTypeConfigFromJson(j.contains("options") ? j["options"].dump() : "{}", jp.string() + " options");
   if (!cfg) return cfg.error();
   out.config = *cfg;

@@ -24,6 +24,8 @@
 namespace pm {
 namespace {
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 Expected<cv::Mat> greyOf(const cv::Mat& m, const cv::Mat& like, const char* name) {
   if (m.empty()) return makeError(std::string("re-initialization: the ") + name + " frame is empty");
   if (m.size() != like.size()) {
@@ -471,16 +473,29 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
       std::vector<Unrefined> unrefined_silhouettes;  // see unrefined_silhouette_from_motion
       std::vector<SilhouetteCornerResult> fitted_left(static_cast<size_t>(n));  // CamL's fits seed CamR's
       double model_noise[2] = {-1.0, -1.0};  // per view, estimated for the first model fit
+      std::vector<Vec2> fit_start[2] = {std::vector<Vec2>(size_t(n), Vec2(kNaN, kNaN)),
+                                        std::vector<Vec2>(size_t(n), Vec2(kNaN, kNaN))};  // of each MF's last fit
       // The fitted point may move at most refinement_max_shift_px (tested by the callers), and the
       // MF window of 4.2.1 at most: the fits' search spans the smaller.
       const double model_half = std::min(o.refinement.window_px / 2.0, o.refinement_max_shift_px);
-      auto fitKind = [&](int v, int i, MfKind kind, const Vec2& start, const Vec2* corner) {
+      // A silhouette fit is seeded by CamL's fit of the MF (CamR), else by the set-up's edges moved
+      // by `motion` (InitializationData::silhouette_edges_*), else it searches the edges itself.
+      auto fitKind = [&](int v, int i, MfKind kind, const Vec2& start, const Vec2* corner, const RigidTransform& motion) {
         const cv::Mat& grey = v == 0 ? *gl : *gr;
         if (model_noise[v] < 0.0)
           model_noise[v] = estimateNoiseSigma(grey(mfRoi(v == 0 ? pl : pr, o.refinement.roi_reserve_px, grey.size())));
+        fit_start[v][size_t(i)] = corner ? *corner : start;
+        SilhouetteCornerResult seed;
+        if (v == 1 && fitted_left[size_t(i)].status == SilhouetteCornerStatus::Refined) {
+          seed = fitted_left[size_t(i)];
+        } else if (kind == MfKind::Silhouette) {
+          const std::vector<SilhouetteEdges>& edges = v == 0 ? init.silhouette_edges_left : init.silhouette_edges_right;
+          const Vec2& init_px = (v == 0 ? init.mf_left : init.mf_right)[size_t(i)];
+          if (size_t(i) < edges.size())
+            seed = movedSetupEdges(edges[size_t(i)], localMotionHomography(rig, v == 0, init.mf_3d, motion, i, init_px), init_px);
+        }
         const KindRefinement k = refineByKind(kind, grey, v == 0 ? init.background_left : init.background_right, start,
-                                              corner, model_half, model_noise[v], o.hole_centre, o.silhouette,
-                                              v == 1 ? &fitted_left[size_t(i)] : nullptr);
+                                              corner, model_half, model_noise[v], o.hole_centre, o.silhouette, &seed);
         if (v == 0 && k.silhouette.status == SilhouetteCornerStatus::Refined) fitted_left[size_t(i)] = k.silhouette;
         return k;
       };
@@ -495,7 +510,7 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
             // As at set-up (refine_by_setup_kind): the kind's model, never a Shi-Tomasi corner.
             both[static_cast<size_t>(i)] = false;
             const bool corner_near = matched && f.refined[i] && (f.points[i] - p[i]).norm() <= o.refinement_max_shift_px;
-            const KindRefinement k = fitKind(v, i, kind, p[i], corner_near ? &f.points[i] : nullptr);
+            const KindRefinement k = fitKind(v, i, kind, p[i], corner_near ? &f.points[i] : nullptr, cp.motion);
             const double shift = (k.point - p[i]).norm();
             if (k.refined && shift <= o.refinement_max_shift_px) {
               if (!matched) res.events.push_back({"model_matched", view, i, k.detail + " (from the rigid motion's projection)"});
@@ -567,7 +582,9 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
             const MfKind kind = init.kind(i);
             if (valid || kind == MfKind::Corner) continue;
             std::vector<Vec2>& p = v == 0 ? pl : pr;
-            const KindRefinement k = fitKind(v, i, kind, p[i], nullptr);
+            // A start within one seed-grid step of the last fit's would repeat that fit.
+            if ((p[i] - fit_start[v][size_t(i)]).norm() < o.silhouette.seed_step_px) continue;
+            const KindRefinement k = fitKind(v, i, kind, p[i], nullptr, M);
             if (!k.refined || (k.point - p[i]).norm() > o.refinement_max_shift_px) continue;
             res.events.push_back({"model_matched", v == 0 ? View::Left : View::Right, i,
                                   k.detail + " (from the refined motion's projection)"});

@@ -190,6 +190,13 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                             (i < sil_right.size() && sil_right[i].status == SilhouetteCornerStatus::Refined);
     both[i] = left.refined[i] && stereo->refined[i] && !hole && !silhouette;
     rep.data.mf_kind.push_back(hole ? MfKind::Hole : silhouette ? MfKind::Silhouette : MfKind::Corner);
+    for (int v = 0; v < 2; ++v) {
+      const std::vector<SilhouetteCornerResult>& sil = v == 0 ? sil_left : sil_right;
+      SilhouetteEdges e;
+      if (!hole && i < sil.size() && sil[i].status == SilhouetteCornerStatus::Refined)
+        e = {{sil[i].normal_rad[0], sil[i].normal_rad[1]}, sil[i].blur_px};
+      (v == 0 ? rep.data.silhouette_edges_left : rep.data.silhouette_edges_right).push_back(e);
+    }
   }
   refineStereoCorners(*il, *ir, mfl, mfr, both, o.stereo_corner, &rep.events);
   // 5.4.3.1: Sampson, twice; triangulation.

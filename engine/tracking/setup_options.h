@@ -516,9 +516,10 @@ struct ReinitializationOptions {
   // put two unmatched silhouette MFs 2.3-3.5 px off (a fender turned 25 deg, door-rotated's path,
   // seed 12). The door's MFs are all corners: nothing changes there, nor its cost. Only the
   // set-up's hole / silhouette MFs are fitted (the hole test on every MF was the ~20 ms of
-  // refinement.hole_centre, below): on the fender 14 silhouette fits, CamR's seeded by CamL's
-  // edges, raise re-initialization from ~19 to 65-83 ms of one core (above issue 5's 30 ms,
-  // which the door meets); tracked 0.91/3.45 -> 0.29/0.83 px on that arrival.
+  // refinement.hole_centre, below): on the fender its 14 silhouette fits, each seeded by the
+  // set-up's edges moved by the motion (InitializationData::silhouette_edges_*) or by CamL's fit,
+  // raise re-initialization from ~20 to 38-47 ms of one core (above issue 5's 30 ms, which the
+  // door meets); tracked 0.91/3.45 -> 0.29/0.83 px on that arrival.
   bool refine_by_setup_kind = true;
   HoleCentreOptions hole_centre;       // the set-up's hole MFs (the set-up's acceptance tests)
   SilhouetteCornerOptions silhouette;  // the set-up's silhouette MFs (the set-up's acceptance tests)

@@ -21,6 +21,7 @@
 #include "engine/dataset/dataset.h"
 #include "engine/dataset/truth.h"
 #include "engine/tracking/initialization_folder.h"
+#include "engine/tracking/mf_kind_refinement.h"
 #include "engine/tracking/reinitialization_controller.h"
 #include "tests/engine/tracking/sim_test_support.h"
 
@@ -77,6 +78,37 @@ Expected<ReinitializationResult> reinitAt(const TurnedFender& f, const Initializ
   return reinitialize(init, f.ds->sspme, *l, *r, o);
 }
 
+// The set-up's edge normals moved by an image homography stay normals of the moved edges.
+TEST(MovedSetupEdges, NormalsFollowTheHomography) {
+  const SilhouetteEdges e{{0.3, 2.0}, 0.9};
+  const Vec2 x(100.0, 50.0);
+  // A rotation by 0.2 rad about x (plus a translation): both normals turn by 0.2 rad.
+  Mat3 R = Mat3::Identity();
+  R << std::cos(0.2), -std::sin(0.2), 7.0, std::sin(0.2), std::cos(0.2), -3.0, 0.0, 0.0, 1.0;
+  const SilhouetteCornerResult r = movedSetupEdges(e, R, x);
+  ASSERT_EQ(r.status, SilhouetteCornerStatus::Refined);
+  EXPECT_NEAR(r.normal_rad[0], 0.5, 1e-12);
+  EXPECT_NEAR(r.normal_rad[1], 2.2, 1e-12);
+  EXPECT_EQ(r.blur_px, 0.9);
+  // A foreshortening in x and a keystone: each moved normal is orthogonal to its moved edge
+  // (the edge direction mapped by the homography's Jacobian, taken here by finite differences).
+  Mat3 H;
+  H << 0.87, 0.05, 12.0, -0.02, 1.01, 4.0, 2e-4, -1e-4, 1.0;
+  const SilhouetteCornerResult k = movedSetupEdges(e, H, x);
+  ASSERT_EQ(k.status, SilhouetteCornerStatus::Refined);
+  auto apply = [&](const Vec2& p) { return Vec2((H * p.homogeneous()).hnormalized()); };
+  for (int i = 0; i < 2; ++i) {
+    const Vec2 edge(-std::sin(e.normal_rad[i]), std::cos(e.normal_rad[i]));
+    const Vec2 moved = (apply(x + 1e-4 * edge) - apply(x - 1e-4 * edge)).normalized();
+    const Vec2 n(std::cos(k.normal_rad[i]), std::sin(k.normal_rad[i]));
+    EXPECT_NEAR(n.dot(moved), 0.0, 1e-6) << "edge " << i;
+    // Same side: the inward normal keeps pointing into the panel.
+    EXPECT_GT(n.dot(Vec2(std::cos(e.normal_rad[i]), std::sin(e.normal_rad[i]))), 0.0) << "edge " << i;
+  }
+  // Not fitted at set-up: no seed.
+  EXPECT_EQ(movedSetupEdges(SilhouetteEdges{}, H, x).status, SilhouetteCornerStatus::Disabled);
+}
+
 TEST(TurnedFenderReinitialization, SetUpRecordsEachMfsKind) {
   const TurnedFender& f = turnedFender();
   ASSERT_FALSE(f.dir.empty());
@@ -115,12 +147,13 @@ TEST(TurnedFenderReinitialization, MfsAreRefinedAsAtSetUp) {
   EXPECT_GT(model_matched, 0);
 }
 
-// The kinds are stored in the initialization folder; a folder without them (written before) reads
-// as corners, re-initialized as before; an unknown kind is refused with the file named.
+// The kinds and silhouette edges are stored in the initialization folder; a folder without them
+// (written before) reads as corners, re-initialized as before; an unknown kind or a list of the
+// wrong length is refused with the file named.
 TEST(TurnedFenderReinitialization, KindsRoundTripThroughTheInitializationFolder) {
   const TurnedFender& f = turnedFender();
   ASSERT_FALSE(f.dir.empty());
-  ASSERT_TRUE(f.init.ok());
+  ASSERT_TRUE(f.ds.ok() && f.truth.ok() && f.init.ok());
   const fs::path dir = fs::temp_directory_path() / ("pm_kinds_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const fs::path target = dir / "fender";
@@ -128,16 +161,42 @@ TEST(TurnedFenderReinitialization, KindsRoundTripThroughTheInitializationFolder)
   auto back = readInitializationFolder(target.string());
   ASSERT_TRUE(back.ok()) << back.message();
   EXPECT_EQ(back->data.mf_kind, f.init->mf_kind);
+  // The set-up's silhouette edges (re-initialization's seeds) come back as written.
+  for (int v = 0; v < 2; ++v) {
+    const auto& a = v == 0 ? f.init->silhouette_edges_left : f.init->silhouette_edges_right;
+    const auto& b = v == 0 ? back->data.silhouette_edges_left : back->data.silhouette_edges_right;
+    ASSERT_EQ(a.size(), 10u);
+    ASSERT_EQ(b.size(), a.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].normal_rad[0], b[i].normal_rad[0]);
+      EXPECT_EQ(a[i].normal_rad[1], b[i].normal_rad[1]);
+      EXPECT_EQ(a[i].blur_px, b[i].blur_px);
+      if (f.init->kind(int(i)) == MfKind::Hole) {
+        EXPECT_EQ(a[i].blur_px, 0.0) << "a hole has no silhouette edges";
+      }
+    }
+  }
 
   const fs::path json = target / "initialization.json";
   nlohmann::json j;
   std::ifstream(json) >> j;
   j.erase("mf_kinds");
+  j.erase("silhouette_edges_left");
+  j.erase("silhouette_edges_right");
   std::ofstream(json) << j.dump(2);
   auto old = readInitializationFolder(target.string());
   ASSERT_TRUE(old.ok()) << old.message();
   EXPECT_TRUE(old->data.mf_kind.empty());
   EXPECT_EQ(old->data.kind(7), MfKind::Corner);
+  EXPECT_TRUE(old->data.silhouette_edges_left.empty());
+  // Such a folder is re-initialized as before the kinds: every MF as a corner.
+  const TruthFrame& t = f.truth->frames[size_t(kFrame)];
+  auto as_old = reinitAt(f, old->data, ReinitializationOptions{});
+  ReinitializationOptions corners;
+  corners.refine_by_setup_kind = false;
+  auto as_corners = reinitAt(f, *f.init, corners);
+  ASSERT_TRUE(as_old.ok() && as_corners.ok());
+  EXPECT_DOUBLE_EQ(errors(*as_old, t, old->data).rms_px, errors(*as_corners, t, *f.init).rms_px);
 
   j["mf_kinds"] = std::vector<std::string>(10, "corner");
   j["mf_kinds"][3] = "dent";
