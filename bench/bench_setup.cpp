@@ -104,6 +104,30 @@ void BM_SetupFender(benchmark::State& st) {
 }
 BENCHMARK(BM_SetupFender)->Arg(0)->Arg(1)->ArgName("edge_run")->Unit(benchmark::kMillisecond);
 
+// Re-initialization of the fender arriving turned 25 deg (door-rotated's path, seed 12, frame 10:
+// its detection frame; the render of test_turned_fender_sim): 0 every MF refined as a corner,
+// 1 the default, each MF refined as the set-up did (ReinitializationOptions::refine_by_setup_kind:
+// 3 hole centre fits, 14 silhouette vertex fits seeded by the set-up's edges).
+void BM_ReinitializationFender(benchmark::State& st) {
+  static const std::string dir = pm::test::renderSim("pm_turned_fender", "fender_rotated_s12", "door-rotated",
+                                                     "--seed 12 --set panel.type=fender", 11);
+  static const auto ds = pm::openDataset(dir);
+  static const auto init = ds ? pm::test::setupFromDataset(*ds) : pm::Expected<pm::InitializationData>(pm::makeError("no dataset"));
+  if (dir.empty() || !ds || !init) {
+    st.SkipWithError("cannot render or set up the turned fender (run from the repository root after building panelmark)");
+    return;
+  }
+  const auto l = ds->loadFrame(10, pm::View::Left), r = ds->loadFrame(10, pm::View::Right);
+  if (!l || !r) {
+    st.SkipWithError("turned fender: frame 10 missing");
+    return;
+  }
+  pm::ReinitializationOptions o;
+  o.refine_by_setup_kind = st.range(0) != 0;
+  for (auto _ : st) benchmark::DoNotOptimize(pm::reinitialize(*init, ds->sspme, *l, *r, o));
+}
+BENCHMARK(BM_ReinitializationFender)->Arg(0)->Arg(1)->ArgName("by_kind")->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 int main(int argc, char** argv) { return pm::bench::runOnOneCore(argc, argv); }
