@@ -39,6 +39,22 @@ struct SetupReinitOffset {
   std::string failure;        // non-empty: re-initialization failed there (why); offsets unused
 };
 
+// How the set-up refined an MF (4.2.1 and our additions): a Shi-Tomasi corner, a round hole's
+// fitted centre (hole_centre_refinement.h), or a silhouette vertex fitted against the background
+// (silhouette_corner_refinement.h). Re-initialization refines each MF the same way (4.2.2).
+enum class MfKind { Corner = 0, Hole = 1, Silhouette = 2 };
+inline const char* mfKindName(MfKind k) {
+  return k == MfKind::Hole ? "hole" : k == MfKind::Silhouette ? "silhouette" : "corner";
+}
+
+// A silhouette MF's two edges in one view as the set-up fitted them (silhouette_corner_refinement.h):
+// inward normals (image angles, radians) and the edge blur (px). Re-initialization seeds its fit
+// with them, moved by the rigid motion, instead of searching 16 directions. blur_px 0 = not fitted.
+struct SilhouetteEdges {
+  double normal_rad[2] = {0.0, 0.0};
+  double blur_px = 0.0;
+};
+
 struct InitializationData {
   std::string panel_type;
   // Grey 8-bit frames of the panel at its initialization pose, and of the empty scene.
@@ -55,7 +71,12 @@ struct InitializationData {
   TopologyBuffers topology_left, topology_right;
   // Empty in a folder written before the set-up measured it (tracking then measures it itself).
   std::optional<SetupReinitOffset> setup_reinit_offset;
+  // Per MF, click order; empty (a folder written before kinds were stored) = every MF a corner.
+  std::vector<MfKind> mf_kind;
+  // Per MF, click order (entries of non-silhouette MFs unset); empty = none stored.
+  std::vector<SilhouetteEdges> silhouette_edges_left, silhouette_edges_right;
 
+  MfKind kind(int i) const { return i >= 0 && size_t(i) < mf_kind.size() ? mf_kind[size_t(i)] : MfKind::Corner; }
   int mfCount() const { return static_cast<int>(mf_left.size()); }
 };
 

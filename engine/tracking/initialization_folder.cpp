@@ -153,6 +153,18 @@ Status writeInitializationFolder(const std::string& dir, const InitializationDat
   j["patch_rects_right"] = rects(d.patch_rects_right);
   j["topology_left"] = buffers(d.topology_left);
   j["topology_right"] = buffers(d.topology_right);
+  if (!d.mf_kind.empty()) {
+    auto kinds = nlohmann::json::array();
+    for (size_t i = 0; i < n; ++i) kinds.push_back(mfKindName(d.kind(int(i))));
+    j["mf_kinds"] = kinds;
+  }
+  for (int v = 0; v < 2; ++v) {
+    const std::vector<SilhouetteEdges>& edges = v == 0 ? d.silhouette_edges_left : d.silhouette_edges_right;
+    if (edges.size() != n) continue;
+    auto a = nlohmann::json::array();
+    for (const SilhouetteEdges& e : edges) a.push_back({e.normal_rad[0], e.normal_rad[1], e.blur_px});
+    j[v == 0 ? "silhouette_edges_left" : "silhouette_edges_right"] = a;
+  }
   j["options"] = nlohmann::json::parse(panelTypeConfigToJson(config));
   if (d.setup_reinit_offset) j[kReinitOffsetKey] = reinitOffset(*d.setup_reinit_offset);
   {
@@ -202,14 +214,37 @@ Expected<InitializationFolder> readInitializationFolder(const std::string& dir) 
       for (int k = 0; k < 3; ++k) d.mf_3d(k, static_cast<Eigen::Index>(i)) = xyz[i].at(k).get<double>();
     for (const auto& r : j.at("patch_rects_left")) d.patch_rects_left.emplace_back(r.at(0), r.at(1), r.at(2), r.at(3));
     for (const auto& r : j.at("patch_rects_right")) d.patch_rects_right.emplace_back(r.at(0), r.at(1), r.at(2), r.at(3));
+    // Optional: folders written before the kinds were stored hold corners only.
+    if (j.contains("mf_kinds")) {
+      for (const auto& k : j.at("mf_kinds")) {
+        const std::string name = k.get<std::string>();
+        if (name == mfKindName(MfKind::Corner)) d.mf_kind.push_back(MfKind::Corner);
+        else if (name == mfKindName(MfKind::Hole)) d.mf_kind.push_back(MfKind::Hole);
+        else if (name == mfKindName(MfKind::Silhouette)) d.mf_kind.push_back(MfKind::Silhouette);
+        else return makeError(jp.string() + ": mf_kinds: unknown MF kind '" + name + "' (corner, hole or silhouette)");
+      }
+    }
+    // Optional: [normal 1, normal 2 (rad), blur (px)] per MF.
+    for (int v = 0; v < 2; ++v) {
+      const char* key = v == 0 ? "silhouette_edges_left" : "silhouette_edges_right";
+      if (!j.contains(key)) continue;
+      std::vector<SilhouetteEdges>& edges = v == 0 ? d.silhouette_edges_left : d.silhouette_edges_right;
+      for (const auto& e : j.at(key))
+        edges.push_back({{e.at(0).get<double>(), e.at(1).get<double>()}, e.at(2).get<double>()});
+    }
   } catch (const nlohmann::json::exception& e) {
     return makeError(jp.string() + ": " + e.what());
   }
   const size_t n = d.mf_left.size();
   if (n == 0 || d.mf_right.size() != n || static_cast<size_t>(d.mf_3d.cols()) != n ||
-      d.patch_rects_left.size() != n || d.patch_rects_right.size() != n)
+      d.patch_rects_left.size() != n || d.patch_rects_right.size() != n || (!d.mf_kind.empty() && d.mf_kind.size() != n) ||
+      (!d.silhouette_edges_left.empty() && d.silhouette_edges_left.size() != n) ||
+      (!d.silhouette_edges_right.empty() && d.silhouette_edges_right.size() != n))
     return makeError(jp.string() + ": inconsistent MF counts (mf_left " + std::to_string(n) + ", mf_right " +
-                     std::to_string(d.mf_right.size()) + ", mf_3d " + std::to_string(d.mf_3d.cols()) + ")");
+                     std::to_string(d.mf_right.size()) + ", mf_3d " + std::to_string(d.mf_3d.cols()) + ", mf_kinds " +
+                     std::to_string(d.mf_kind.size()) + ", silhouette_edges_left " +
+                     std::to_string(d.silhouette_edges_left.size()) + ", silhouette_edges_right " +
+                     std::to_string(d.silhouette_edges_right.size()) + ")");
   // Absent in a folder written before the set-up measured it: tracking measures it then.
   if (j.contains(kReinitOffsetKey)) {
     auto o = reinitOffsetFromJson(j[kReinitOffsetKey], jp.string(), static_cast<int>(n));
