@@ -209,6 +209,14 @@ struct LmResult {
   int iterations = 0;
 };
 
+template <int N>
+struct LmResultN {
+  Eigen::Matrix<double, N, 1> p;
+  double cost = 0;
+  bool converged = false;
+  int iterations = 0;
+};
+
 // Levenberg-Marquardt (Marquardt's diagonal scaling) on the disk's pixels. Steps that leave the
 // physical range (sigma, the opening in (0, 180) deg, grey levels in [0, 255])
 // are refused like steps that raise the cost.
@@ -264,6 +272,200 @@ LmResult fitLm(Params p, const std::vector<Sample>& px, const CornerModelOptions
     if (!improved) converged = true;  // no descent direction left: a minimum
   }
   return {p, c0, converged, it};
+}
+
+// Levenberg-Marquardt (Marquardt's diagonal scaling) for the corner models with N parameters:
+// `model(q, x, y, grad)` is the grey level at (x, y) and its gradient, `valid(q)` the physical
+// range (steps out of it are refused like steps that raise the cost); the first two parameters
+// are the corner, the next `angles` are edge directions (convergence test).
+template <int N, typename Model, typename Valid>
+LmResultN<N> fitLmN(Eigen::Matrix<double, N, 1> p, const std::vector<Sample>& px, const CornerModelOptions& o,
+                    int angles, const Model& model, const Valid& valid) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const auto cost = [&](const Vec& q) {
+    double c = 0;
+    for (const auto& s : px) {
+      const double r = model(q, s.x, s.y, nullptr) - s.v;
+      c += r * r;
+    }
+    return c;
+  };
+  double lambda = 1e-3, c0 = cost(p);
+  bool converged = false;
+  int it = 0;
+  for (; it < o.max_iterations && !converged; ++it) {
+    Eigen::Matrix<double, N, N> A = Eigen::Matrix<double, N, N>::Zero();
+    Vec b = Vec::Zero(), grad;
+    for (const auto& s : px) {
+      const double r = model(p, s.x, s.y, &grad) - s.v;
+      A.template selfadjointView<Eigen::Lower>().rankUpdate(grad);
+      b += grad * r;
+    }
+    A = A.template selfadjointView<Eigen::Lower>();
+    bool improved = false;
+    while (lambda < 1e10) {
+      Eigen::Matrix<double, N, N> M = A;
+      for (int i = 0; i < N; ++i) M(i, i) += lambda * (A(i, i) + 1e-9);
+      const Vec step = M.ldlt().solve(-b);
+      const Vec q = p + step;
+      if (!step.allFinite() || !valid(q)) {
+        lambda *= 4;
+        continue;
+      }
+      const double c1 = cost(q);
+      if (c1 < c0) {
+        const double moved = step.template head<2>().norm();
+        const double turned = step.segment(2, angles).cwiseAbs().maxCoeff();
+        p = q;
+        lambda = std::max(lambda / 3.0, 1e-7);
+        improved = true;
+        converged = (moved < o.converge_px && turned < 1e-4) || (c0 - c1) < 1e-10 * c0;
+        c0 = c1;
+        break;
+      }
+      lambda *= 4;
+    }
+    if (!improved) converged = true;  // no descent direction left: a minimum
+  }
+  return {p, c0, converged, it};
+}
+
+// A blurred unit wedge W (corner c, edges a < b, blur s) and its gradient w.r.t. (cx, cy, a, b, s).
+double unitWedge(double cx, double cy, double a, double b, double s, double x, double y, double* g) {
+  Params p;
+  p << cx, cy, a, b, 1.0, 0.0, s;
+  Eigen::Matrix<double, 7, 1> gr;
+  const double w = modelAt(p, x, y, g ? &gr : nullptr);
+  if (g) {
+    g[0] = gr[0]; g[1] = gr[1]; g[2] = gr[2]; g[3] = gr[3]; g[4] = gr[6];
+  }
+  return w;
+}
+
+// The bevelled corner (a junction in Rohr 1992's sense, as a superposition of blurred wedges):
+// skin gOut outside; inside the corner two facets, (a1, am) of grey gA and (am, a2) of grey gB,
+// split by the mitre am; the facets end at inner edges parallel to the outer ones, which meet on
+// the mitre at c' = c + t (cos am, sin am); beyond them the inner floor gIn. Every region is a
+// sum of wedges: facet A = W(c; a1, am) - W(c'; a1, am), and so on.
+// Parameters: cx, cy, a1, am, a2, gA, gB, gOut, sigma, t, gIn. With t far beyond the fitted
+// disk (and gIn irrelevant) it is the three-sector junction.
+using BParams = Eigen::Matrix<double, 11, 1>;
+
+double bevelAt(const BParams& q, double x, double y, BParams* grad) {
+  const double cx = q[0], cy = q[1], a1 = q[2], am = q[3], a2 = q[4], s = q[8], t = q[9];
+  const double ux = std::cos(am), uy = std::sin(am);
+  const double ix = cx + t * ux, iy = cy + t * uy;
+  double g1[5] = {}, g2[5] = {}, h1[5] = {}, h2[5] = {};
+  const bool d = grad != nullptr;
+  const double W1 = unitWedge(cx, cy, a1, am, s, x, y, d ? g1 : nullptr);
+  const double W2 = unitWedge(cx, cy, am, a2, s, x, y, d ? g2 : nullptr);
+  const bool inner = t < 1e3;  // an inner corner at infinity: the junction alone
+  const double V1 = inner ? unitWedge(ix, iy, a1, am, s, x, y, d ? h1 : nullptr) : 0.0;
+  const double V2 = inner ? unitWedge(ix, iy, am, a2, s, x, y, d ? h2 : nullptr) : 0.0;
+  const double kA = q[5] - q[7], kB = q[6] - q[7], kI = q[10] - q[7];
+  const double cV1 = kI - kA, cV2 = kI - kB;
+  if (d) {
+    BParams& G = *grad;
+    const double vx = cV1 * h1[0] + cV2 * h2[0], vy = cV1 * h1[1] + cV2 * h2[1];  // d/dc'
+    G[0] = kA * g1[0] + kB * g2[0] + vx;
+    G[1] = kA * g1[1] + kB * g2[1] + vy;
+    G[2] = kA * g1[2] + cV1 * h1[2];
+    G[3] = kA * g1[3] + kB * g2[2] + cV1 * h1[3] + cV2 * h2[2] + t * (-uy * vx + ux * vy);
+    G[4] = kB * g2[3] + cV2 * h2[3];
+    G[5] = W1 - V1;
+    G[6] = W2 - V2;
+    G[7] = 1.0 - W1 - W2;
+    G[8] = kA * g1[4] + kB * g2[4] + cV1 * h1[4] + cV2 * h2[4];
+    G[9] = ux * vx + uy * vy;
+    G[10] = V1 + V2;
+  }
+  return q[7] + kA * (W1 - V1) + kB * (W2 - V2) + kI * (V1 + V2);
+}
+
+// The junction fits (t at infinity: 9 free parameters) started from a converged wedge `w`: the
+// second sector on either side of the wedge, as wide as the wedge (a mitred band corner: two
+// equal facets), its grey the image's mean over that sector away from the vertex. Then the
+// bevel (all 11) from the best junction with the inner corner at a few distances along the
+// mitre. Each is kept only when it lowers the cost by junction_min_cost_drop noise variances.
+struct ModelChoice {
+  BParams p;
+  double cost = HUGE_VAL;
+  int kind = 0;  // 0 wedge, 1 junction, 2 bevel
+  int iterations = 0;
+};
+
+ModelChoice fitJunctionAndBevel(const Params& w, double wedge_cost, const std::vector<Sample>& px, double R,
+                                double noise, const CornerModelOptions& o) {
+  ModelChoice out;
+  out.cost = wedge_cost;
+  const double min_sector = o.junction_min_sector_deg * kPi / 180.0;
+  const double max_union = o.max_opening_deg * kPi / 180.0;
+  const double drop = o.junction_min_cost_drop * noise * noise;
+  auto valid = [&](const BParams& q, bool bevel) {
+    return q[8] >= 0.2 && q[8] <= 2.0 * o.max_sigma_px && q[3] - q[2] > min_sector && q[4] - q[3] > min_sector &&
+           q[3] - q[2] < kPi - 0.02 && q[4] - q[3] < kPi - 0.02 && q[4] - q[2] < max_union &&
+           (q.segment<4>(5).array() >= -1e-9).all() && q[5] <= 255 && q[6] <= 255 && q[7] <= 255 &&
+           (!bevel || (q[9] >= o.bevel_min_inner_px && q[10] >= 0 && q[10] <= 255));
+  };
+  // The junction: t fixed at infinity (its two parameters are not fitted).
+  using JParams = Eigen::Matrix<double, 9, 1>;
+  const auto toB = [](const JParams& j) {
+    BParams b;
+    b << j, 1e9, j[7];
+    return b;
+  };
+  const auto jmodel = [&](const JParams& j, double x, double y, JParams* g) {
+    BParams G;
+    const double v = bevelAt(toB(j), x, y, g ? &G : nullptr);
+    if (g) *g = G.head<9>();
+    return v;
+  };
+  const auto jvalid = [&](const JParams& j) { return valid(toB(j), false); };
+  const double beta = w[3] - w[2];
+  LmResultN<9> bj{JParams::Zero(), HUGE_VAL, false, 0};
+  int its = 0;
+  for (int side : {1, -1}) {
+    const double lo = side > 0 ? w[3] : w[2] - beta, hi = side > 0 ? w[3] + beta : w[2];
+    if ((side > 0 ? hi - w[2] : w[3] - lo) >= max_union) continue;
+    double sum = 0;
+    int n = 0;
+    for (const auto& s : px) {
+      double a = std::atan2(s.y - w[1], s.x - w[0]);
+      while (a < lo) a += kTwoPi;
+      while (a >= lo + kTwoPi) a -= kTwoPi;
+      if (a < hi && std::hypot(s.x - w[0], s.y - w[1]) > 2.0 * w[6]) { sum += s.v; ++n; }
+    }
+    const double g2 = n > 0 ? sum / n : w[5];
+    JParams q;
+    if (side > 0) q << w[0], w[1], w[2], w[3], hi, w[4], g2, w[5], w[6];
+    else q << w[0], w[1], lo, w[2], w[3], g2, w[4], w[5], w[6];
+    const LmResultN<9> r = fitLmN<9>(q, px, o, 3, jmodel, jvalid);
+    its += r.iterations;
+    if (r.converged && r.cost < bj.cost) bj = r;
+  }
+  out.iterations = its;
+  if (!std::isfinite(bj.cost) || wedge_cost - bj.cost <= drop) return out;
+  out.p = toB(bj.p);
+  out.cost = bj.cost;
+  out.kind = 1;
+  if (!o.bevel) return out;
+  const auto bmodel = [](const BParams& q, double x, double y, BParams* g) { return bevelAt(q, x, y, g); };
+  const auto bvalid = [&](const BParams& q) { return valid(q, true); };
+  LmResultN<11> bb{BParams::Zero(), HUGE_VAL, false, 0};
+  for (double f : {0.5, 1.0, 1.5}) {
+    BParams q = out.p;
+    q[9] = std::max(o.bevel_min_inner_px + 0.5, f * R);
+    q[10] = q[7];
+    const LmResultN<11> r = fitLmN<11>(q, px, o, 3, bmodel, bvalid);
+    out.iterations += r.iterations;
+    if (r.converged && r.cost < bb.cost) bb = r;
+  }
+  if (std::isfinite(bb.cost) && out.cost - bb.cost > drop) {
+    out.p = bb.p;
+    out.cost = bb.cost;
+    out.kind = 2;
+  }
+  return out;
 }
 
 }  // namespace
@@ -361,6 +563,29 @@ CornerModelFit fitCornerModel(const cv::Mat& g, const Vec2& start, const Vec2& w
       }
     }
   }
+  // A third region at the vertex (the mitred band corner: skin and two sloping facets) and the
+  // facets' inner edges (CornerModelOptions::junction, bevel): each replaces the simpler model
+  // when it explains significantly more than its two extra parameters' worth of noise.
+  double contrast = std::abs(p[4] - p[5]);
+  bool junction = false;
+  int nparams = 7;
+  const double noise = std::max(noise_sigma, o.min_noise_grey);
+  if (o.junction && std::isfinite(best.cost)) {
+    const double Rfit = std::sqrt(static_cast<double>(px.size()) / kPi);
+    const ModelChoice m = fitJunctionAndBevel(p, best.cost, px, Rfit, noise, o);
+    best.iterations += m.iterations;
+    if (m.kind > 0) {
+      junction = true;
+      nparams = m.kind == 1 ? 9 : 11;
+      best.cost = m.cost;
+      p << m.p[0], m.p[1], m.p[2], m.p[4], m.p[5], m.p[7], m.p[8];
+      contrast = std::max(std::abs(m.p[5] - m.p[7]), std::abs(m.p[6] - m.p[7]));
+      out.junction_grey = m.p[6];
+      out.junction_angle_rad = m.p[3];
+      out.inner_corner_px = m.kind == 2 ? m.p[9] : 0.0;
+    }
+  }
+  out.junction = junction;
   const bool converged = std::isfinite(best.cost);
   const double c0 = converged ? best.cost : 0.0;
   const int it = best.iterations;
@@ -371,12 +596,11 @@ CornerModelFit fitCornerModel(const cv::Mat& g, const Vec2& start, const Vec2& w
   out.grey_inside = p[4];
   out.grey_outside = p[5];
   out.sigma_px = p[6];
-  out.residual_rms = std::sqrt(c0 / std::max<double>(1.0, static_cast<double>(px.size()) - 7.0));
-  const double noise = std::max(noise_sigma, o.min_noise_grey);
+  out.residual_rms = std::sqrt(c0 / std::max<double>(1.0, static_cast<double>(px.size()) - nparams));
   const double opening = (p[3] - p[2]) * 180.0 / kPi;
   if (!converged || p[6] > o.max_sigma_px) out.status = CornerModelStatus::NotConverged;
   else if (opening < o.min_opening_deg || opening > o.max_opening_deg) out.status = CornerModelStatus::NoWedge;
-  else if (std::abs(p[4] - p[5]) < o.min_contrast_ratio * noise) out.status = CornerModelStatus::LowContrast;
+  else if (contrast < o.min_contrast_ratio * noise) out.status = CornerModelStatus::LowContrast;
   else if (out.residual_rms > o.max_residual_ratio * noise) out.status = CornerModelStatus::BadResidual;
   else if (p[6] < o.min_sigma_px) out.status = CornerModelStatus::Sharp;
   else if ((out.corner - start).norm() > o.max_shift_px ||

@@ -8,6 +8,12 @@
 //   I(x) = g_out + (g_in - g_out) W(x).
 // A corner whose bright (or dark) region is wider than 180 deg is the same model with the grey
 // levels swapped. The 7 parameters are fitted by Levenberg-Marquardt with analytic derivatives.
+// A converged wedge is then extended (options.junction, options.bevel) to the bevelled corner of
+// a stamped recess: the region inside the corner split by a mitre into two facets of their own
+// grey (a three-sector junction, 9 parameters), the facets ending at inner edges parallel to the
+// outer ones that meet on the mitre, beyond them the inner floor (11 parameters). Every region is
+// a sum of blurred wedges, e.g. facet = W(c; a1, am) - W(c'; a1, am) with c' the inner corner.
+// Each extension is kept only when it lowers the cost by junction_min_cost_drop noise variances.
 
 #include <opencv2/core.hpp>
 
@@ -40,6 +46,12 @@ struct CornerModelFit {
   double grey_inside = 0, grey_outside = 0;
   double sigma_px = 0;
   double residual_rms = 0;          // grey levels
+  // The three-sector junction replaced the wedge (CornerModelOptions::junction): edge_angle_rad
+  // are then the union's outer edges, grey_inside the first sector's grey, and
+  // junction_angle_rad / junction_grey the edge between the sectors and the second sector's grey.
+  bool junction = false;
+  double junction_angle_rad = 0, junction_grey = 0;
+  double inner_corner_px = 0;  // the bevel's inner corner along the mitre (0: none fitted)
   int iterations = 0;
 };
 

@@ -142,19 +142,19 @@ void shareEdgeCorrection(RefinedMfs& left, RefinedMfs& right) {
 void keepCornerModelInBothViews(std::vector<Vec2>& lp, std::vector<CornerModelStatus>& ls,
                                 const std::vector<Vec2>& lc, const std::vector<bool>& lf, std::vector<Vec2>& rp,
                                 std::vector<CornerModelStatus>& rs, const std::vector<Vec2>& rc,
-                                const std::vector<bool>& rf) {
+                                const std::vector<bool>& rf, double max_common_bias_px) {
   const size_t n = std::min({lp.size(), ls.size(), lc.size(), lf.size(), rp.size(), rs.size(), rc.size(), rf.size()});
   for (size_t i = 0; i < n; ++i) {
     const bool l = ls[i] == CornerModelStatus::Refined, r = rs[i] == CornerModelStatus::Refined;
     if (l == r) continue;
-    if (l && rf[i]) { lp[i] = lc[i]; ls[i] = CornerModelStatus::Unpaired; }
-    else if (r && lf[i]) { rp[i] = rc[i]; rs[i] = CornerModelStatus::Unpaired; }
+    if (l && rf[i] && (lc[i] - lp[i]).norm() <= max_common_bias_px) { lp[i] = lc[i]; ls[i] = CornerModelStatus::Unpaired; }
+    else if (r && lf[i] && (rc[i] - rp[i]).norm() <= max_common_bias_px) { rp[i] = rc[i]; rs[i] = CornerModelStatus::Unpaired; }
   }
 }
 
-void keepCornerModelInBothViews(RefinedMfs& left, RefinedMfs& right) {
+void keepCornerModelInBothViews(RefinedMfs& left, RefinedMfs& right, double max_common_bias_px) {
   keepCornerModelInBothViews(left.points, left.model_status, left.corner_points, left.refined, right.points,
-                             right.model_status, right.corner_points, right.refined);
+                             right.model_status, right.corner_points, right.refined, max_common_bias_px);
 }
 
 }  // namespace pm

@@ -62,11 +62,17 @@ void shareEdgeCorrection(RefinedMfs& left, RefinedMfs& right);
 // its window, its point is no cornerSubPix point (the stereo match of this view's point, or the
 // click): there is no common bias to keep, and the model's corner stays (door, blur 2, seed 3,
 // MF 2: CamR had no corner, its point the LK match of CamL's model corner 1.0 px off; CamL's
-// cornerSubPix had slid 3.4 px into the wedge). Same MFs, same order.
+// cornerSubPix had slid 3.4 px into the wedge). Nor where the accepting view's cornerSubPix point
+// lies farther than `max_common_bias_px` from its model corner (CornerModelOptions::
+// unpaired_max_shift_px): cornerSubPix slid into a blurred wedge there, the other view's
+// cornerSubPix need not have slid alike, so there is no common bias either (door blur 2 seed 3
+// MF 1: CamL's model corner 0.7 px off was sent back to a cornerSubPix point 1.7 px off, 0.9 px
+// of disparity, 19 mm of depth). Same MFs, same order.
 void keepCornerModelInBothViews(std::vector<Vec2>& left_points, std::vector<CornerModelStatus>& left_status,
                                 const std::vector<Vec2>& left_corners, const std::vector<bool>& left_corner_found,
                                 std::vector<Vec2>& right_points, std::vector<CornerModelStatus>& right_status,
-                                const std::vector<Vec2>& right_corners, const std::vector<bool>& right_corner_found);
-void keepCornerModelInBothViews(RefinedMfs& left, RefinedMfs& right);
+                                const std::vector<Vec2>& right_corners, const std::vector<bool>& right_corner_found,
+                                double max_common_bias_px);
+void keepCornerModelInBothViews(RefinedMfs& left, RefinedMfs& right, double max_common_bias_px);
 
 }  // namespace pm

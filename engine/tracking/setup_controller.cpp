@@ -167,7 +167,8 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
   rep.refined_right = stereo->refined;
   // The blur model's corner only where both views accepted it (keepCornerModelInBothViews).
   keepCornerModelInBothViews(left.points, left.model_status, left.corner_points, left.refined, stereo->right,
-                             stereo->model_status, stereo->corner_points, stereo->refined);
+                             stereo->model_status, stereo->corner_points, stereo->refined,
+                             o.refinement.corner_model.unpaired_max_shift_px);
   refineSilhouettes(*ir, *br, stereo->right, rep.refined_right, left.hole, o, View::Right, rep.events, sil_right,
                     &sil_left, false);
   refineSilhouettes(*il, *bl, left.points, rep.refined_left, left.hole, o, View::Left, rep.events, sil_left,

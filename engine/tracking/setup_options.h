@@ -143,6 +143,33 @@ struct CornerModelOptions {
   // than this from it (mf_refinement.cpp): under blur 2 cornerSubPix slid 8 px along a wedge's
   // bisector, beyond max_shift_px. One pixel: below it the second start is the same start.
   double retry_from_window_centre_px = 1.0;
+  // Stereo pairing (keepCornerModelInBothViews, mf_refinement.h): a view whose model was accepted
+  // goes back to its cornerSubPix point for the other view's sake only when that point is within
+  // this distance of the model's corner: a common cornerSubPix bias is at most ~0.9 px on the
+  // door's sharp corners (CornerEdgeOptions::max_line_offset_px); a larger gap is cornerSubPix
+  // sliding into a blurred wedge, which the other view need not share.
+  double unpaired_max_shift_px = 1.0;
+  // Three-sector junction (Rohr 1992 models junctions as superpositions of wedges): a mitred
+  // bevel corner is skin plus two sloping facets meeting at the vertex, each facet its own grey.
+  // The wedge fit takes the facet of less contrast for skin; a few grey levels of facet contrast
+  // under blur 2 pull its corner ~1 px off (door, noise-free blur 2: MFs 1, 3, 5, 7 at 1.0-1.1 px
+  // with sigma fitted 2.4 instead of 2.0). After the wedge fit a junction (the second sector on
+  // either side of the wedge, one extra edge and one extra grey) is fitted on the same pixels.
+  bool junction = true;
+  // It replaces the wedge only when its cost is lower by at least this many noise variances:
+  // two extra parameters fitted to pure noise lower the cost by ~2 sigma^2 (chi-square with 2
+  // degrees of freedom); 10 sigma^2 is beyond its 99.3 % quantile.
+  double junction_min_cost_drop = 10.0;
+  // Each sector's opening is at least this (a narrower sector is a line, not a region).
+  double junction_min_sector_deg = 10.0;
+  // Bevel: the facets of a bevelled band end at inner edges parallel to the outer ones, meeting
+  // on the mitre (the door's window bands are 11 px wide at 3.1 m, the handle pocket's 4.4 px):
+  // under blur 3 the fitted disk (10.5 px) reaches them and the junction's facets are no longer
+  // uniform. After an accepted junction the inner corner (distance along the mitre) and the
+  // inner floor's grey are fitted too, kept by the same cost test.
+  bool bevel = true;
+  // The inner corner is at least this far along the mitre: a narrower band is a line.
+  double bevel_min_inner_px = 1.5;
 };
 
 // Shi-Tomasi refinement of approximate MF positions inside a ROI around them (4.2.1).

@@ -146,6 +146,82 @@ TEST(CornerModelFit, FindsTheVertexOfANoisyBlurredWedge) {
     }
 }
 
+// A mitred bevel corner like the door's MFs: a 90 deg corner whose band (width `band` px) has
+// two sloping facets split by the mitre, facet A (along the first arm) `a` grey levels, facet B
+// `b`, skin and the floor inside the band 150; arm 1 along `dir_deg`, the corner opening
+// clockwise from it. 8x8 box supersampling, Gaussian blur, noise, 8-bit.
+cv::Mat renderBevel(const Vec2& v, double dir_deg, double band, double a, double b, double blur, double noise,
+                    std::mt19937& rng) {
+  constexpr int kSize = 64, kSub = 8;
+  const double d = dir_deg * kPi / 180.0, c = std::cos(d), s = std::sin(d);
+  cv::Mat img(kSize, kSize, CV_32F);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      double sum = 0;
+      for (int j = 0; j < kSub; ++j)
+        for (int i = 0; i < kSub; ++i) {
+          const double dx = x - 0.5 + (i + 0.5) / kSub - v.x(), dy = y - 0.5 + (j + 0.5) / kSub - v.y();
+          const double u = c * dx + s * dy, w = -s * dx + c * dy;  // u along arm 1, w along arm 2
+          double g = 150;
+          if (u > 0 && w > 0 && std::min(u, w) < band) g = w < u ? a : b;
+          sum += g;
+        }
+      img.at<float>(y, x) = static_cast<float>(sum / (kSub * kSub));
+    }
+  if (blur > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur, blur, cv::BORDER_REFLECT);
+  std::normal_distribution<float> n(0.0f, static_cast<float>(noise));
+  if (noise > 0)
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) img.at<float>(y, x) += n(rng);
+  cv::Mat g;
+  img.convertTo(g, CV_8U);
+  return g;
+}
+
+// refineMfs on bevel corners from a click 1 px off, 4 sub-pixel phases x 4 orientations: the
+// model's error (all MFs; a rejected fit keeps cornerSubPix) with the given options.
+Stats measureBevel(const MfRefinementOptions& o, double band, double b, double blur, double noise) {
+  std::mt19937 rng(21);
+  Stats e;
+  for (double dir : {0.0, 90.0, 180.0, 270.0})
+    for (double ph : {0.0, 0.25, 0.5, 0.75}) {
+      const Vec2 v(32 + ph, 32 + 0.5 * ph);
+      const cv::Mat g = renderBevel(v, dir, band, 120, b, blur, noise, rng);
+      const RefinedMfs r = refineMfs(g, {Vec2(std::round(v.x()) + 1, std::round(v.y()))}, o);
+      e.d.push_back((r.points[0] - v).norm());
+    }
+  return e;
+}
+
+// The bevel corner (CornerModelOptions::junction, bevel): the window band's facets (11 px, facet
+// B 4 grey levels off the skin, as the door's light facet under the station's lights) and the
+// handle pocket's narrow band (4.4 px). The two-region wedge takes facet B for skin and the
+// pocket band's inner edges for part of the wedge: noise-free it errs by 0.5-0.9 px (window band)
+// and 1.7 px (pocket, blur 2). Bounds: noise-free, the bevel's vertex within 0.3 px (the
+// wedge's own noise-free bound is 0.15 px; the three facet edges add the box pixel's
+// approximation by the Gaussian twice more) where the wedge is at least 0.5 px off on average.
+// The pocket under blur 3 (a band narrower than 1.5 blur sigmas) is not asserted: some fits
+// there still fail (measured max 4.4 px). With sigma 2 noise the bevel's mean error must be the
+// smaller (measured 0.65 vs 0.90 px, window band, blur 3).
+TEST(CornerModelFit, FindsTheVertexOfABlurredBevelCorner) {
+  MfRefinementOptions full, wedge;
+  wedge.corner_model.junction = false;
+  for (const auto& [band, blur] : {std::pair{11.0, 2.0}, std::pair{11.0, 3.0}, std::pair{4.4, 2.0}}) {
+    const Stats f = measureBevel(full, band, 146, blur, 0.0), w = measureBevel(wedge, band, 146, blur, 0.0);
+    std::printf("[ measure ] bevel band %.1f blur %.0f noise-free: model mean %.3f max %.3f | wedge only mean %.3f "
+                "max %.3f px\n", band, blur, f.mean(), f.max(), w.mean(), w.max());
+    EXPECT_LE(f.mean(), 0.3) << "band " << band << " blur " << blur;
+    if (band > 10) {
+      EXPECT_LE(f.max(), 0.3) << "band " << band << " blur " << blur;
+    }
+    EXPECT_GE(w.mean(), 0.5) << "band " << band << " blur " << blur;
+  }
+  const Stats fn = measureBevel(full, 11.0, 146, 3.0, 2.0), wn = measureBevel(wedge, 11.0, 146, 3.0, 2.0);
+  std::printf("[ measure ] bevel band 11 blur 3 noise 2: model mean %.3f max %.3f | wedge only mean %.3f max %.3f px\n",
+              fn.mean(), fn.max(), wn.mean(), wn.max());
+  EXPECT_LT(fn.mean(), wn.mean());
+}
+
 // Sharp optics (the simulator's 0.7 px): the fitted sigma is below min_sigma_px and refineMfs
 // returns cornerSubPix's point unchanged (its bias there is common to both views).
 TEST(CornerModelFit, KeepsCornerSubPixOnSharpImages) {
@@ -225,7 +301,8 @@ TEST(CornerModelFit, NoiseEstimateResolvesSmallDifferences) {
 }
 
 // Stereo: the model's corner is kept only where both views accepted it, unless the other view
-// found no corner (its point is then no cornerSubPix point whose bias the pair would share).
+// found no corner (its point is then no cornerSubPix point whose bias the pair would share) or
+// this view's cornerSubPix point is farther from the model's corner than a common bias can be.
 TEST(CornerModelFit, StereoKeepsTheModelOnlyInBothViews) {
   RefinedMfs l, r;
   l.points = {Vec2(1, 1), Vec2(2, 2), Vec2(3, 3), Vec2(4, 4), Vec2(5, 5)};
@@ -240,7 +317,20 @@ TEST(CornerModelFit, StereoKeepsTheModelOnlyInBothViews) {
   r.refined = {true, true, true, false, true};
   r.points[1] = r.corner_points[1];
   r.points[3] = r.corner_points[3];  // no corner: the unrefined point (the stereo match)
-  keepCornerModelInBothViews(l, r);
+  // MF 5: CamL's model accepted, CamR's sharp; CamL's cornerSubPix point had slid 3 px from its
+  // model corner (blur): no common bias, CamL keeps the model (unpaired_max_shift_px 1).
+  l.points.push_back(Vec2(6, 6));
+  l.corner_points.push_back(Vec2(9, 6));
+  l.model_status.push_back(CornerModelStatus::Refined);
+  l.refined.push_back(true);
+  r.points.push_back(Vec2(10.5, 6));
+  r.corner_points.push_back(Vec2(10.5, 6));
+  r.model_status.push_back(CornerModelStatus::Sharp);
+  r.refined.push_back(true);
+  keepCornerModelInBothViews(l, r, 1.0);
+  EXPECT_EQ(l.points[5], Vec2(6, 6));
+  EXPECT_EQ(l.model_status[5], CornerModelStatus::Refined);
+  EXPECT_EQ(r.points[5], Vec2(10.5, 6));
   EXPECT_EQ(l.points[0], Vec2(1, 1));
   EXPECT_EQ(r.points[0], Vec2(5, 1));
   EXPECT_EQ(l.points[1], Vec2(2.5, 2));
