@@ -570,7 +570,8 @@ CornerModelFit fitCornerModel(const cv::Mat& g, const Vec2& start, const Vec2& w
   bool junction = false;
   int nparams = 7;
   const double noise = std::max(noise_sigma, o.min_noise_grey);
-  if (o.junction && std::isfinite(best.cost)) {
+  // A clearly sharp corner keeps cornerSubPix whatever the model (as above): no extension.
+  if (o.junction && std::isfinite(best.cost) && p[6] >= 0.8 * o.min_sigma_px) {
     const double Rfit = std::sqrt(static_cast<double>(px.size()) / kPi);
     const ModelChoice m = fitJunctionAndBevel(p, best.cost, px, Rfit, noise, o);
     best.iterations += m.iterations;
