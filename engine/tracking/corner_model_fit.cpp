@@ -217,63 +217,6 @@ struct LmResultN {
   int iterations = 0;
 };
 
-// Levenberg-Marquardt (Marquardt's diagonal scaling) on the disk's pixels. Steps that leave the
-// physical range (sigma, the opening in (0, 180) deg, grey levels in [0, 255])
-// are refused like steps that raise the cost.
-LmResult fitLm(Params p, const std::vector<Sample>& px, const CornerModelOptions& o) {
-  const auto cost = [&](const Params& q) {
-    double c = 0;
-    for (const auto& s : px) {
-      const double r = modelAt(q, s.x, s.y, nullptr) - s.v;
-      c += r * r;
-    }
-    return c;
-  };
-  const double min_beta = 0.5 * o.min_opening_deg * kPi / 180.0;
-  const double max_beta = std::min(kPi - 0.02, 0.5 * (o.max_opening_deg * kPi / 180.0 + kPi));
-  double lambda = 1e-3;
-  double c0 = cost(p);
-  bool converged = false;
-  int it = 0;
-  for (; it < o.max_iterations && !converged; ++it) {
-    Eigen::Matrix<double, 7, 7> A = Eigen::Matrix<double, 7, 7>::Zero();
-    Eigen::Matrix<double, 7, 1> b = Eigen::Matrix<double, 7, 1>::Zero(), grad;
-    for (const auto& s : px) {
-      const double r = modelAt(p, s.x, s.y, &grad) - s.v;
-      A.selfadjointView<Eigen::Lower>().rankUpdate(grad);
-      b += grad * r;
-    }
-    A = A.selfadjointView<Eigen::Lower>();
-    bool improved = false;
-    while (lambda < 1e10) {
-      Eigen::Matrix<double, 7, 7> M = A;
-      for (int i = 0; i < 7; ++i) M(i, i) += lambda * (A(i, i) + 1e-9);
-      const Params step = M.ldlt().solve(-b);
-      Params q = p + step;
-      const double beta = q[3] - q[2];
-      if (!step.allFinite() || q[6] < 0.2 || q[6] > 2.0 * o.max_sigma_px || beta <= min_beta || beta >= max_beta ||
-          q[4] < 0 || q[4] > 255 || q[5] < 0 || q[5] > 255) {
-        lambda *= 4;
-        continue;
-      }
-      const double c1 = cost(q);
-      if (c1 < c0) {
-        const double moved = step.head<2>().norm();
-        const double turned = std::max(std::abs(step[2]), std::abs(step[3]));
-        p = q;
-        lambda = std::max(lambda / 3.0, 1e-7);
-        improved = true;
-        converged = (moved < o.converge_px && turned < 1e-4) || (c0 - c1) < 1e-10 * c0;
-        c0 = c1;
-        break;
-      }
-      lambda *= 4;
-    }
-    if (!improved) converged = true;  // no descent direction left: a minimum
-  }
-  return {p, c0, converged, it};
-}
-
 // Levenberg-Marquardt (Marquardt's diagonal scaling) for the corner models with N parameters:
 // `model(q, x, y, grad)` is the grey level at (x, y) and its gradient, `valid(q)` the physical
 // range (steps out of it are refused like steps that raise the cost); the first two parameters
@@ -328,6 +271,21 @@ LmResultN<N> fitLmN(Eigen::Matrix<double, N, 1> p, const std::vector<Sample>& px
     if (!improved) converged = true;  // no descent direction left: a minimum
   }
   return {p, c0, converged, it};
+}
+
+// The wedge (7 parameters) on the disk's pixels. Steps that leave the physical range (sigma, the
+// opening in (0, 180) deg, grey levels in [0, 255]) are refused like steps that raise the cost.
+LmResult fitLm(const Params& p, const std::vector<Sample>& px, const CornerModelOptions& o) {
+  const double min_beta = 0.5 * o.min_opening_deg * kPi / 180.0;
+  const double max_beta = std::min(kPi - 0.02, 0.5 * (o.max_opening_deg * kPi / 180.0 + kPi));
+  const auto valid = [&](const Params& q) {
+    const double beta = q[3] - q[2];
+    return !(q[6] < 0.2 || q[6] > 2.0 * o.max_sigma_px || beta <= min_beta || beta >= max_beta || q[4] < 0 ||
+             q[4] > 255 || q[5] < 0 || q[5] > 255);
+  };
+  const auto model = [](const Params& q, double x, double y, Params* g) { return modelAt(q, x, y, g); };
+  const LmResultN<7> r = fitLmN<7>(p, px, o, 2, model, valid);
+  return {r.p, r.cost, r.converged, r.iterations};
 }
 
 // A blurred unit wedge W (corner c, edges a < b, blur s) and its gradient w.r.t. (cx, cy, a, b, s).
