@@ -2,16 +2,18 @@
 // A simulator render shared by every test process of one build. gtest_discover_tests runs each
 // TEST() in its own process, so a render cached per process was made again by every test that
 // needs it (SimAcceptance's door-clean twice, MfCornerBias's door and fender travels up to three
-// times each). Here a dataset lives in <PANELMARK_BIN>/../test-renders/<stamp>/<name>, where
-// <stamp> is the size and modification time of the binary that renders it (the panelmark CLI, or
-// the test binary itself for in-process renders): a rebuilt simulator renders afresh, and the
-// previous stamps' folders are removed. A lock file per dataset makes a second process wait for
-// the first one's render instead of repeating it; the simulator moves a finished dataset into
-// place in one rename, so a folder with station.json is complete.
+// times each). Here a dataset lives in <PANELMARK_BIN>/../test-renders/<renderer>-<stamp>/<name>,
+// where <renderer> names the binary that renders it (the panelmark CLI, or the test binary itself
+// for in-process renders) and <stamp> is PM_RENDER_SOURCE_STAMP, a hash of the simulator's sources
+// computed at build time (tests/CMakeLists.txt): a change to the simulator renders afresh and
+// removes the previous stamps' folders, while a change to the estimator, the store or the GUI
+// reuses them (the binary's size and modification time, the former stamp, re-rendered every test
+// dataset, ~5 minutes, after any engine change). A lock file per dataset makes a second process
+// wait for the first one's render instead of repeating it; the simulator moves a finished dataset
+// into place in one rename, so a folder with station.json is complete.
 
 #include <fcntl.h>
 #include <sys/file.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -20,15 +22,9 @@
 #include <functional>
 #include <string>
 
-namespace pm::test {
+#include "tests/render_source_stamp.h"
 
-// "<size>-<mtime ns>" of `file`, "unknown" when it cannot be read.
-inline std::string fileStamp(const std::string& file) {
-  struct stat st {};
-  if (::stat(file.c_str(), &st) != 0) return "unknown";
-  return std::to_string(st.st_size) + "-" +
-         std::to_string(static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec);
-}
+namespace pm::test {
 
 // The folder of this build's shared renders for a renderer identified by `renderer_file`.
 inline std::filesystem::path renderCacheRoot(const std::string& renderer_file) {
@@ -36,7 +32,7 @@ inline std::filesystem::path renderCacheRoot(const std::string& renderer_file) {
   const char* bin = std::getenv("PANELMARK_BIN");
   const fs::path base = bin ? fs::path(bin).parent_path() / "test-renders"
                             : fs::temp_directory_path() / ("panelmark-test-renders-" + std::to_string(::getuid()));
-  const std::string stamp = fs::path(renderer_file).filename().string() + "-" + fileStamp(renderer_file);
+  const std::string stamp = fs::path(renderer_file).filename().string() + "-" + PM_RENDER_SOURCE_STAMP;
   const fs::path root = base / stamp;
   std::error_code ec;
   if (!fs::exists(root, ec)) {
