@@ -45,6 +45,10 @@ if(PANELMARK_BUILD_GUI)
   add_subdirectory(gui)
 endif()
 
+if(PANELMARK_BUILD_TESTS OR PANELMARK_BUILD_BENCH)
+  include(cmake/RenderSourceStamp.cmake)
+endif()
+
 if(PANELMARK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

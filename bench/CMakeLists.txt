@@ -7,6 +7,7 @@ endfunction()
 
 panelmark_bench(bench_geometry bench_geometry.cpp)
 panelmark_bench(bench_setup bench_setup.cpp)
+pm_render_stamp_user(bench_setup)  # its renders share the tests' cache
 panelmark_bench(bench_detection bench_detection.cpp)
 panelmark_bench(bench_tracking bench_tracking.cpp)
 panelmark_bench(bench_sim bench_sim.cpp)

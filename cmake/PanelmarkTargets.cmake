@@ -28,9 +28,7 @@ function(panelmark_test target)
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   panelmark_target_defaults(${target})
-  # render_source_stamp.h (tests/CMakeLists.txt) names the shared simulator renders.
-  target_include_directories(${target} PRIVATE ${CMAKE_BINARY_DIR}/generated)
-  add_dependencies(${target} pm_render_source_stamp)
+  pm_render_stamp_user(${target})  # render_source_stamp.h names the shared simulator renders
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
