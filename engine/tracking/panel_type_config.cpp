@@ -41,6 +41,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_lev
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoCornerOptions, enabled, edges, lk_window_px,
                                                 lk_max_iterations, lk_epsilon, max_disagreement_px,
                                                 corner_disparity_weight)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GatePredictionRemeasureOptions, enabled, min_disagreement_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,
                                                 max_iterations, epsilon)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_px, relative_tol_px,
@@ -57,8 +58,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SilhouetteEdgeRunOptions, enable
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupQualityOptions, noise_warning_sigma_grey, window_px,
                                                 weak_depth_sigma_mm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
-                                                sampson_iterations, stereo_corner, stereo_restore_epipolar_px, silhouette,
-                                                silhouette_run, quality)
+                                                sampson_iterations, stereo_corner, stereo_restore_epipolar_px,
+                                                gate_prediction_remeasure, silhouette, silhouette_run, quality)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArrivalTrajectoryOptions, consensus_inlier_px,
                                                 consensus_max_scale, consensus_min_mfs, min_sigma_px, outlier_sigmas,
                                                 min_velocity_sigmas, max_sigma_periods, passed_sigmas,

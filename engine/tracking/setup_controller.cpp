@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/geometry/epipolar.h"
+#include "engine/tracking/gate_prediction_remeasure.h"
 #include "engine/tracking/lk_registration.h"
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/signature_patch.h"
@@ -199,7 +200,9 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
       (v == 0 ? rep.data.silhouette_edges_left : rep.data.silhouette_edges_right).push_back(e);
     }
   }
-  refineStereoCorners(*il, *ir, mfl, mfr, both, o.stereo_corner, &rep.events);
+  const StereoCornerResult stereo_corners = refineStereoCorners(*il, *ir, mfl, mfr, both, o.stereo_corner, &rep.events);
+  remeasureGatePredictions(*il, *ir, rig, mfl, mfr, stereo->predicted, stereo_corners,
+                           {left.model_status, left.corner_points}, o, &rep.events);
   // 5.4.3.1: Sampson, twice; triangulation.
   auto corrected = correctAndTriangulate(rig, mfl, mfr, o.sampson_iterations);
   if (!corrected) return makeError("set-up: " + corrected.message());

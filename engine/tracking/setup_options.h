@@ -236,6 +236,27 @@ struct StereoCornerOptions {
   double corner_disparity_weight = 0.5;
 };
 
+// A CamR corner refined around the coarse gate's prediction (5.4.3.1: a corrected or replenished
+// MF takes the winning pair's position, CamL's topology carried across by the winners' disparity)
+// is no measurement of the MF: the disparity varies over the panel (door: ~5 px between its
+// sides, so door MF 1 is `corrected` on every render), and under heavy noise the Shi-Tomasi
+// corner nearest the prediction can be another feature (v-door-all-noise4 seed 22, MF 1: a noise
+// corner on the window band's top edge 10.7 px from the vertex, Z -183 mm). The stereo corner
+// step's registration (stereo_corner_refinement.h) does measure where CamL's MF is in CamR; when
+// it lands outside the window the predicted corner was refined in, CamR is measured again there
+// (gate_prediction_remeasure.h; our addition, set-up only; events `gate_prediction_remeasured`
+// and, when a check fails, `gate_prediction_kept`).
+struct GatePredictionRemeasureOptions {
+  // On by default: it changes nothing where the registration confirms the predicted corner (the
+  // set-ups of every scenario on seeds 1-3 are byte-identical) and only fires on a wrong one.
+  bool enabled = true;
+  // The registration must land farther than this from the predicted CamR corner: half the 9x9 MF
+  // window (4.2.1, MfRefinementOptions::window_px), i.e. on another feature than the one the
+  // prediction refined to. Closer, the two are the same corner and the gap is the per-view bias
+  // the stereo corner step's max_disagreement_px (1 px) stands for.
+  double min_disagreement_px = 4.5;
+};
+
 // Pyramidal LK (Bouguet) as used between stereo views at set-up (4.2.1).
 struct LkOptions {
   int pyramid_levels = 7;       // "a depth of 7 is selected for the image pyramids" (4.2.1)
@@ -284,6 +305,10 @@ struct SetupOptions {
   // in its window but the MF's own LK match refines to one lying within this distance of the CamL
   // MF's epipolar line (F from the calibration, ideal pixels), the LK match is kept. 0 = off.
   double stereo_restore_epipolar_px = 1.0;
+  // Our addition: a CamR corner refined around the gate's prediction is measured again where the
+  // stereo registration finds CamL's MF (see above); the re-measured corner must lie within
+  // stereo_restore_epipolar_px of CamL's epipolar line (the same test as the LK restore's).
+  GatePredictionRemeasureOptions gate_prediction_remeasure;
   // Our addition: MFs on the panel's silhouette are refined against the background frame, in
   // both views after the steps above (silhouette_corner_refinement.h).
   SilhouetteCornerOptions silhouette;

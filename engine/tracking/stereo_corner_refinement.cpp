@@ -1,6 +1,7 @@
 #include "engine/tracking/stereo_corner_refinement.h"
 
 #include <algorithm>
+#include <limits>
 #include <sstream>
 
 #include <opencv2/video/tracking.hpp>
@@ -17,6 +18,9 @@ StereoCornerResult refineStereoCorners(const cv::Mat& left, const cv::Mat& right
   out.applied.assign(n, false);
   out.edge_shift_left.assign(n, 0.0);
   out.edge_shift_right.assign(n, 0.0);
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  out.registered_right.assign(n, Vec2(kNaN, kNaN));
+  out.disagreement_px.assign(n, kNaN);
   if (!o.enabled || n == 0 || left.type() != CV_8UC1 || right.type() != CV_8UC1) return out;
   CornerEdgeOptions edges = o.edges;
   edges.enabled = true;
@@ -44,6 +48,10 @@ StereoCornerResult refineStereoCorners(const cv::Mat& left, const cv::Mat& right
     const size_t i = idx[k];
     const Vec2 per_view = er[i] - el[i];
     const Vec2 d(to[k].x - from[k].x, to[k].y - from[k].y);
+    if (status[k] && d.allFinite()) {
+      out.registered_right[i] = el[i] + d;
+      out.disagreement_px[i] = (d - per_view).norm();
+    }
     if (!status[k] || !d.allFinite() || (d - per_view).norm() > o.max_disagreement_px) {
       if (events) {
         std::ostringstream s;

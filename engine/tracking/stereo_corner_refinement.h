@@ -21,6 +21,11 @@ namespace pm {
 struct StereoCornerResult {
   std::vector<bool> applied;    // per MF: both views moved
   std::vector<double> edge_shift_left, edge_shift_right;  // |edge intersection - start|, px (0 = none)
+  // Per MF: where the registration put CamL's MF (its edge corner) in CamR, and the distance of
+  // that point from the per-view CamR corner (|d - per-view disparity|); NaN where no
+  // registration ran or it failed.
+  std::vector<Vec2> registered_right;
+  std::vector<double> disagreement_px;
 };
 
 // `left`/`right`: CV_8UC1 images; `pl`/`pr`: the same MFs in image pixels (cornerSubPix results),

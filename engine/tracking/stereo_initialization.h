@@ -21,6 +21,9 @@ struct StereoCorrespondence {
   std::vector<Vec2> right;     // image pixels, one per CamL MF
   std::vector<bool> lk_valid;  // LK found it and passed the residual gate
   std::vector<bool> refined;   // a Shi-Tomasi corner was found in its 9x9 window
+  // The point was refined around the gate's prediction (corrected or replenished, and not
+  // restored to its LK match): CamL's topology carried across, no measurement of the MF.
+  std::vector<bool> predicted;
   // The corner model's outcome per MF and the cornerSubPix point before it (RefinedMfs).
   std::vector<CornerModelStatus> model_status;
   std::vector<Vec2> corner_points;

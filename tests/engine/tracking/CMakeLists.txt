@@ -124,3 +124,9 @@ panelmark_test(test_setup_quality
   SOURCES test_setup_quality.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# A CamR corner refined around the coarse gate's prediction, re-measured where the stereo
+# registration finds CamL's MF (synthetic noisy corner, no render).
+panelmark_test(test_gate_prediction_remeasure
+  SOURCES test_gate_prediction_remeasure.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
