@@ -12,6 +12,7 @@ target_sources(pm_engine PRIVATE
   noise_estimate.cpp
   noise_scaled_options.cpp
   setup_quality.cpp
+  normal_table.cpp
   silhouette_corner_refinement.cpp
   silhouette_edge_run.cpp
   silhouette_rematch.cpp

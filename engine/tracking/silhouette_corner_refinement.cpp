@@ -8,6 +8,8 @@
 
 #include <Eigen/Dense>
 
+#include "engine/tracking/normal_table.h"
+
 namespace pm {
 namespace {
 
@@ -20,20 +22,25 @@ struct Pixel {
   double i, b;    // image and background grey
 };
 
-double phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }  // standard normal CDF
+// Standard normal CDF by std::erfc: builds the seed grid's table below (the fit uses normal_table.h).
+double phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 
-double wedge(const Params& q, double dx, double dy) {
-  const double ex = dx - q[0], ey = dy - q[1];
-  const double d1 = std::cos(q[2]) * ex + std::sin(q[2]) * ey;
-  const double d2 = std::cos(q[3]) * ex + std::sin(q[3]) * ey;
-  return phi(d1 / q[4]) * phi(d2 / q[4]);
-}
-
-double residual(const Params& q, const Pixel& p) {
-  const double w = wedge(q, p.dx, p.dy);
-  const double panel = q[5] + q[6] * p.dx + q[7] * p.dy;
-  return p.i - (p.b + w * (panel - p.b));
-}
+// The wedge of one parameter vector: the edges' normals and the blur's inverse once per vector,
+// not per pixel; Phi from the table (normal_table.h: |error| < 1e-9, ~1e-7 grey levels).
+struct Wedge {
+  const NormalTable& table = NormalTable::instance();
+  double vx, vy, c1, s1, c2, s2, inv_blur;
+  explicit Wedge(const Params& q)
+      : vx(q[0]), vy(q[1]), c1(std::cos(q[2])), s1(std::sin(q[2])), c2(std::cos(q[3])), s2(std::sin(q[3])),
+        inv_blur(1.0 / q[4]) {}
+  // Distances to the two edges in blur units.
+  double z1(double ex, double ey) const { return (c1 * ex + s1 * ey) * inv_blur; }
+  double z2(double ex, double ey) const { return (c2 * ex + s2 * ey) * inv_blur; }
+  double at(double dx, double dy) const {
+    const double ex = dx - vx, ey = dy - vy;
+    return table.cdf(z1(ex, ey)) * table.cdf(z2(ex, ey));
+  }
+};
 
 std::vector<Pixel> disk(const cv::Mat& grey, const cv::Mat& bg, const Vec2& start, const Vec2& centre, double radius,
                         bool* inside) {
@@ -51,23 +58,31 @@ std::vector<Pixel> disk(const cv::Mat& grey, const cv::Mat& bg, const Vec2& star
 
 // phi from a table, linearly interpolated (error < 1e-6): the seed grid evaluates it ~450k
 // times per fit, which with erfc was ~10 ms of a ~14 ms fit; the seed only starts the fit, whose
-// Levenberg-Marquardt passes use phi itself.
-double phiSeed(double z) {
-  constexpr double kRange = 8.0;   // phi(-8) < 1e-15
-  constexpr int kPerUnit = 256;
-  constexpr int kSize = static_cast<int>(2 * kRange * kPerUnit) + 1;
-  static const std::vector<double> table = [] {
-    std::vector<double> t(kSize);
-    for (int k = 0; k < kSize; ++k) t[size_t(k)] = phi(-kRange + double(k) / kPerUnit);
-    return t;
-  }();
-  const double x = (z + kRange) * kPerUnit;
-  if (!(x > 0.0)) return 0.0;
-  if (x >= kSize - 1) return 1.0;
-  const int k = static_cast<int>(x);
-  const double f = x - k;
-  return table[size_t(k)] + f * (table[size_t(k) + 1] - table[size_t(k)]);
-}
+// Levenberg-Marquardt passes use the cubic table of normal_table.h. Taken once per grid (not a
+// function-local static tested at every call), and without branches: beyond the table's ends z
+// is clamped to them, where phi is within 6.2e-16 of 0 and 1.
+class SeedPhi {
+ public:
+  static const SeedPhi& instance() {
+    static const SeedPhi table;
+    return table;
+  }
+  double operator()(double z) const {
+    const double x = std::clamp((z + kRange) * kPerUnit, 0.0, double(kSize - 1));
+    const int k = std::min(static_cast<int>(x), kSize - 2);
+    const double f = x - k;
+    return t_[size_t(k)] + f * (t_[size_t(k) + 1] - t_[size_t(k)]);
+  }
+
+ private:
+  static constexpr double kRange = 8.0;  // phi(-8) < 1e-15
+  static constexpr int kPerUnit = 256;
+  static constexpr int kSize = static_cast<int>(2 * kRange * kPerUnit) + 1;
+  SeedPhi() {
+    for (int k = 0; k < kSize; ++k) t_[size_t(k)] = phi(-kRange + double(k) / kPerUnit);
+  }
+  std::array<double, kSize> t_;
+};
 
 // Best wedge on the seed grid (blur 1 px, constant panel grey in closed form).
 // `guide`: only its two normals are tried.
@@ -80,6 +95,7 @@ Params seedGrid(const std::vector<Pixel>& px, double half, const SilhouetteCorne
   Params best = Params::Zero();
   double best_cost = std::numeric_limits<double>::max();
   std::vector<std::vector<double>> ph(static_cast<size_t>(nd), std::vector<double>(px.size()));
+  const SeedPhi& phiSeed = SeedPhi::instance();
   for (int iy = -steps; iy <= steps; ++iy)
     for (int ix = -steps; ix <= steps; ++ix) {
       const double vx = ix * o.seed_step_px, vy = iy * o.seed_step_px;
@@ -119,43 +135,42 @@ struct Fit {
 
 // `guided`: the edge normals and the blur stay as given.
 Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteCornerOptions& o, bool guided) {
-  auto cost = [&](const Params& p) {
-    double c = 0;
-    for (const auto& v : px) {
-      const double e = residual(p, v);
-      c += e * e;
-    }
-    return c;
-  };
-  auto linearize = [&](const Params& p, Normal& n, Params& g) {
-    n.setZero();
-    g.setZero();
+  // Every pixel's residual and Jacobian row at `p` (the Jacobian of a trial step comes with its
+  // cost: most steps are accepted, and the model's Phi and phi are then looked up once, not for
+  // the cost and again for the Jacobian); returns the cost. normalEquations() then forms J^T J and
+  // J^T e as two matrix products (a rank-one update per pixel was ~10 % of a fit).
+  Eigen::Matrix<double, Eigen::Dynamic, kParams> jac(static_cast<Eigen::Index>(px.size()), kParams);
+  Eigen::VectorXd res(static_cast<Eigen::Index>(px.size()));
+  auto linearize = [&](const Params& p) {
     // The model's derivatives in closed form (d model / d param; they were forward differences,
     // 9 model evaluations per pixel, most of a fit's cost).
-    const double c1 = std::cos(p[2]), s1 = std::sin(p[2]), c2 = std::cos(p[3]), s2 = std::sin(p[3]), blur = p[4];
-    const double inv_sqrt_2pi = 1.0 / std::sqrt(2.0 * M_PI);
-    Eigen::Matrix<double, kParams, 1> j;
-    for (const auto& v : px) {
+    const Wedge wedge(p);
+    const double c1 = wedge.c1, s1 = wedge.s1, c2 = wedge.c2, s2 = wedge.s2, inv_blur = wedge.inv_blur;
+    for (size_t k = 0; k < px.size(); ++k) {
+      const Pixel& v = px[k];
       const double ex = v.dx - p[0], ey = v.dy - p[1];
-      const double z1 = (c1 * ex + s1 * ey) / blur, z2 = (c2 * ex + s2 * ey) / blur;
-      const double f1 = phi(z1), f2 = phi(z2);
-      const double g1 = std::exp(-0.5 * z1 * z1) * inv_sqrt_2pi, g2 = std::exp(-0.5 * z2 * z2) * inv_sqrt_2pi;
+      const double z1 = wedge.z1(ex, ey), z2 = wedge.z2(ex, ey);
+      const NormalCdfPdf n1 = wedge.table.cdfPdf(z1), n2 = wedge.table.cdfPdf(z2);
+      const double f1 = n1.cdf, f2 = n2.cdf, g1 = n1.pdf, g2 = n2.pdf;
       const double w = f1 * f2;
       const double panel = p[5] + p[6] * v.dx + p[7] * v.dy;
-      const double e = v.i - (v.b + w * (panel - v.b));
-      const double k1 = (panel - v.b) * g1 * f2 / blur, k2 = (panel - v.b) * f1 * g2 / blur;  // d model / d (z * s)
-      j[0] = -(k1 * c1 + k2 * c2);
-      j[1] = -(k1 * s1 + k2 * s2);
-      j[2] = k1 * (-s1 * ex + c1 * ey);
-      j[3] = k2 * (-s2 * ex + c2 * ey);
-      j[4] = -(k1 * z1 + k2 * z2);
-      j[5] = w;
-      j[6] = w * v.dx;
-      j[7] = w * v.dy;
-      n.selfadjointView<Eigen::Lower>().rankUpdate(j);
-      g += j * e;
+      const double k1 = (panel - v.b) * g1 * f2 * inv_blur, k2 = (panel - v.b) * f1 * g2 * inv_blur;  // d model / d (z * s)
+      const auto row = static_cast<Eigen::Index>(k);
+      res[row] = v.i - (v.b + w * (panel - v.b));
+      jac(row, 0) = -(k1 * c1 + k2 * c2);
+      jac(row, 1) = -(k1 * s1 + k2 * s2);
+      jac(row, 2) = k1 * (-s1 * ex + c1 * ey);
+      jac(row, 3) = k2 * (-s2 * ex + c2 * ey);
+      jac(row, 4) = -(k1 * z1 + k2 * z2);
+      jac(row, 5) = w;
+      jac(row, 6) = w * v.dx;
+      jac(row, 7) = w * v.dy;
     }
-    n.triangularView<Eigen::StrictlyUpper>() = n.transpose();
+    return res.squaredNorm();
+  };
+  auto normalEquations = [&](Normal& n, Params& g) {
+    n.noalias() = jac.transpose() * jac;
+    g.noalias() = jac.transpose() * res;
     // Fixed parameters: identity rows, no gradient.
     auto fix = [&](int k) { n.row(k).setZero(); n.col(k).setZero(); n(k, k) = 1.0; g[k] = 0.0; };
     if (guided) {
@@ -167,8 +182,8 @@ Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteC
   Fit fit;
   Normal n;
   Params g;
-  double c = cost(q);
-  linearize(q, n, g);
+  double c = linearize(q);
+  normalEquations(n, g);
   double lambda = 1e-3;
   for (int it = 0; it < o.max_iterations; ++it) {
     Normal a = n;
@@ -177,12 +192,12 @@ Fit levenbergMarquardt(const std::vector<Pixel>& px, Params q, const SilhouetteC
     if (!step.allFinite()) break;
     Params t = q + step;
     t[4] = std::clamp(t[4], o.min_blur_px, o.max_blur_px);
-    const double ct = cost(t);
+    const double ct = linearize(t);
     if (ct < c) {
       const bool small = step.head<2>().norm() < 1e-4;
       q = t;
       c = ct;
-      linearize(q, n, g);
+      normalEquations(n, g);
       lambda = std::max(lambda / 10.0, 1e-9);
       if (small) break;
     } else {
@@ -246,8 +261,9 @@ SilhouetteCornerResult refineSilhouetteCorner(const cv::Mat& grey, const cv::Mat
     return out;
   double contrast = 0;
   int edge = 0;
+  const Wedge wedge(q);
   for (const auto& v : near) {
-    const double w = wedge(q, v.dx, v.dy);
+    const double w = wedge.at(v.dx, v.dy);
     if (w <= 0.2 || w >= 0.8) continue;
     contrast += std::abs(q[5] + q[6] * v.dx + q[7] * v.dy - v.b);
     ++edge;

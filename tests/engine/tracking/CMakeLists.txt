@@ -124,3 +124,8 @@ panelmark_test(test_setup_quality
   SOURCES test_setup_quality.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# The tabulated normal CDF and density of the silhouette fit against std::erfc / std::exp.
+panelmark_test(test_normal_table
+  SOURCES test_normal_table.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
