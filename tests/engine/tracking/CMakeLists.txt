@@ -130,3 +130,8 @@ panelmark_test(test_gate_prediction_remeasure
   SOURCES test_gate_prediction_remeasure.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# The tabulated normal CDF and density of the silhouette fit against std::erfc / std::exp.
+panelmark_test(test_normal_table
+  SOURCES test_normal_table.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
