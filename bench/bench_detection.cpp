@@ -1,7 +1,8 @@
 // Object detection per frame pair at 640x480 (issue 5 target: <= 1 ms), on the synthetic station
 // of the set-up tests, panel 5 cm before its init pose (not yet detected). Baseline in the same
 // run: the thesis' signatures alone (ObjectDetector::process) vs. the sequence detector with the
-// arrival rule (ArrivalDetector: signatures + per-MF ZNCC offset in both views). The per-MF
+// arrival rule (ArrivalDetector: signatures + per-MF ZNCC offset in both views, with and without
+// the rig's rigid MF consensus). The per-MF
 // searches alone: bestZncc (direct, exact integer correlation) vs. the cv::matchTemplate +
 // minMaxLoc it replaced, on the half-resolution (10x10 in 42x42) and full-resolution (21x21 in
 // 25x25) windows of the arrival rule at +-32 px.
@@ -50,11 +51,16 @@ void BM_Detection_WithArrivalRule(benchmark::State& st) {
   pm::DetectionOptions o;
   o.arrival_search_px = int(st.range(0));
   auto created = pm::ObjectDetector::create(s.init, o);
-  pm::ArrivalDetector det(std::move(*created));
+  // rig 1: as the track pipeline runs it, with the stereo rig (rigid MF consensus, arrival_trajectory.h).
+  pm::ArrivalDetector det = st.range(1) ? pm::ArrivalDetector(std::move(*created), s.scene.rig())
+                                        : pm::ArrivalDetector(std::move(*created));
   double t = 0.0;
   for (auto _ : st) benchmark::DoNotOptimize(det.process(s.arriving.left, s.arriving.right, t += 0.1));
 }
-BENCHMARK(BM_Detection_WithArrivalRule)->Arg(32)->Arg(16)->ArgName("search_px")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Detection_WithArrivalRule)
+    ->ArgsProduct({{48, 32, 16}, {1, 0}})
+    ->ArgNames({"search_px", "rig"})
+    ->Unit(benchmark::kMicrosecond);
 
 // One MF's search window and template, cut from the bench frames at the first MF.
 struct Search {

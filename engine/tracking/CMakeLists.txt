@@ -25,6 +25,7 @@ target_sources(pm_engine PRIVATE
   setup_controller.cpp
   object_detector.cpp
   arrival_trajectory.cpp
+  mf_pattern_pose.cpp
   zncc_peak.cpp
   mf_kind_refinement.cpp
   reinitialization_controller.cpp

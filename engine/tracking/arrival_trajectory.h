@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "engine/geometry/types.h"
+#include "engine/tracking/mf_pattern_pose.h"
 #include "engine/tracking/setup_options.h"
 
 namespace pm {
@@ -48,14 +49,18 @@ bool atClosestApproach(const ClosestApproach& a, double t, double period, const 
 struct FrameConsensus {
   bool ok = false;        // both views have a consensus
   int inliers[2] = {0, 0};
+  bool rigid[2] = {false, false};  // the view's consensus is the rigid motion (mf_pattern_pose.h)
   double worst_px = 0.0;  // max over views and all MFs of the consensus offset |a + A u_i|
 };
 
 class ArrivalTrajectory {
  public:
-  // The MFs' init positions per view (InitializationData::mf_left / mf_right).
+  // The MFs' init positions per view (InitializationData::mf_left / mf_right); with the views' MF
+  // patterns (cameras and 3D MFs) the per-frame consensus may be rigid
+  // (ArrivalTrajectoryOptions::rigid_consensus).
   ArrivalTrajectory(std::vector<Vec2> init_left, std::vector<Vec2> init_right,
-                    ArrivalTrajectoryOptions options = {});
+                    ArrivalTrajectoryOptions options = {}, PatternView pattern_left = {},
+                    PatternView pattern_right = {});
   // One present frame at time t (s): per view, each MF's measured offset (px) and whether it was
   // matched (unmatched MFs carry no information this frame). Only the MFs of the frame's consensus
   // are kept for the fit.
@@ -70,8 +75,12 @@ class ArrivalTrajectory {
     double t;
     std::vector<Vec2> offsets[2];
     std::vector<char> matched[2];
+    std::vector<Vec2> predicted[2];  // the consensus motion's offset of every MF (empty: none)
+    bool rigid[2] = {false, false};
   };
   std::vector<Vec2> u_[2];  // the MFs' init positions relative to their mean, per view
+  PatternView pattern_[2];
+  PatternPose last_pose_[2];  // the latest rigid consensus per view (a start for the next frame's)
   ArrivalTrajectoryOptions options_;
   std::vector<Frame> frames_;
 };

@@ -29,6 +29,7 @@ Expected<ObjectDetector> ObjectDetector::create(const InitializationData& init,
   d.options_ = options;
   d.init_mfs_[0] = init.mf_left;
   d.init_mfs_[1] = init.mf_right;
+  if (init.mf_3d.cols() == n) d.mf_3d_ = init.mf_3d;
   d.required_ = options.required_mfs < 0 ? n : std::min(options.required_mfs, n);
   const cv::Mat* bgs[2] = {&init.background_left, &init.background_right};
   const std::vector<cv::Mat>* patches[2] = {&init.patches_left, &init.patches_right};
@@ -232,6 +233,24 @@ PanelOffset ObjectDetector::measureOffset(View view, const cv::Mat& grey) const 
   return out;
 }
 
+namespace {
+ArrivalTrajectory rigidTrajectory(const std::vector<Vec2>& init_left, const std::vector<Vec2>& init_right,
+                                  const Points3& mf_3d, const StereoRig& rig, const ArrivalTrajectoryOptions& o) {
+  if (mf_3d.cols() == 0 || mf_3d.cols() != long(init_left.size())) return ArrivalTrajectory(init_left, init_right, o);
+  std::vector<Vec3> right, left;
+  for (long i = 0; i < mf_3d.cols(); ++i) {
+    right.push_back(mf_3d.col(i));
+    left.push_back(rig.right_to_left.apply(mf_3d.col(i)));
+  }
+  return ArrivalTrajectory(init_left, init_right, o, makePatternView(rig.left, left), makePatternView(rig.right, right));
+}
+}  // namespace
+
+ArrivalDetector::ArrivalDetector(ObjectDetector detector, const StereoRig& rig)
+    : detector_(std::move(detector)),
+      trajectory_(rigidTrajectory(detector_.init_mfs_[0], detector_.init_mfs_[1], detector_.mf_3d_, rig,
+                                  detector_.options().trajectory)) {}
+
 bool ArrivalDetector::movedAway(const PanelOffset& arrival_view) const {
   // Seen in an earlier frame, and now the arrival camera's MFs (at least the 3 of a consensus)
   // put it farther than the localization tolerance past its closest present offset, inside the
@@ -345,8 +364,13 @@ std::string describeArrival(const ArrivalDecision& d) {
       << (d.offset[v].interior ? "" : " (window edge)");
   s << "; " << (d.present ? "present" : "not present");
   if (d.consensus.ok)
-    s << ", consensus of " << d.consensus.inliers[0] << "/" << d.consensus.inliers[1] << " MFs: worst MF "
-      << d.consensus.worst_px << " px";
+    s << ", consensus of " << d.consensus.inliers[0] << "/" << d.consensus.inliers[1] << " MFs"
+      << (d.consensus.rigid[0] || d.consensus.rigid[1]
+              ? std::string(" (rigid in ") + (d.consensus.rigid[0] && d.consensus.rigid[1] ? "both views"
+                                              : d.consensus.rigid[0]                      ? "CamL"
+                                                                                          : "CamR") + ")"
+              : std::string())
+      << ": worst MF " << d.consensus.worst_px << " px";
   if (d.approach.valid)
     s << ", closest approach predicted at t " << d.approach.t << " s, worst MF " << d.approach.worst_px << " px (now "
       << d.approach.now_px << " px; "

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "engine/core/expected.h"
+#include "engine/geometry/stereo_rig.h"
 #include "engine/tracking/arrival_trajectory.h"
 #include "engine/tracking/initialization_data.h"
 #include "engine/tracking/setup_options.h"
@@ -98,6 +99,7 @@ class ObjectDetector {
   };
   CameraModel cams_[2];
   std::vector<Vec2> init_mfs_[2];  // the MFs' init positions per view (arrival rule)
+  Points3 mf_3d_;                  // the set-up's 3D MFs (CamR, metres; rigid consensus)
   DetectionOptions options_;
   int required_ = 0;
 };
@@ -113,6 +115,10 @@ class ArrivalDetector {
   explicit ArrivalDetector(ObjectDetector detector)
       : detector_(std::move(detector)),
         trajectory_(detector_.init_mfs_[0], detector_.init_mfs_[1], detector_.options().trajectory) {}
+  // With the station's rig, the per-frame MF consensus may be the rigid motion of the set-up's 3D
+  // MFs (ArrivalTrajectoryOptions::rigid_consensus; without 3D MFs in the initialization data, the
+  // affine consensus alone).
+  ArrivalDetector(ObjectDetector detector, const StereoRig& rig);
   // One frame pair at capture time t (s), in time order. Errors as ObjectDetector::process
   // (state untouched).
   Expected<ArrivalDecision> process(const cv::Mat& left, const cv::Mat& right, double t);

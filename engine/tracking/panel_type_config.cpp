@@ -60,7 +60,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo
                                                 sampson_iterations, stereo_corner, stereo_restore_epipolar_px, silhouette,
                                                 silhouette_run, quality)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArrivalTrajectoryOptions, consensus_inlier_px,
-                                                consensus_max_scale, consensus_min_mfs, min_sigma_px, outlier_sigmas,
+                                                consensus_max_scale, consensus_min_mfs, rigid_consensus,
+                                                consensus_seed_px, rigid_max_rotation_deg,
+                                                rigid_max_depth_shift_m, per_mf_deformation, min_sigma_px, outlier_sigmas,
                                                 min_velocity_sigmas, max_sigma_periods, passed_sigmas,
                                                 max_frames)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DetectionOptions, patch, similarity_min,

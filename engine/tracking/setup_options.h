@@ -306,6 +306,27 @@ struct ArrivalTrajectoryOptions {
   double consensus_max_scale = 1.25;
   // Over-determined: more MFs than the 3 of a sample (4 of 10 look-alikes rarely agree by chance).
   int consensus_min_mfs = 4;
+  // Rigid consensus (our addition, issue 5; mf_pattern_pose.h), used when the detector knows the
+  // stereo rig: a turned or depth-shifted arrival deforms the MF pattern projectively, and a
+  // curved panel adds depth parallax, which an affine motion does not model (turned fender,
+  // 15 deg: at most 4 of 10 MFs agree within 2 px even on truth). The affine sample that most
+  // matched MFs agree with within consensus_seed_px seeds a rigid motion of the set-up's 3D MFs,
+  // refitted to the MFs within consensus_inlier_px of its projection; it replaces the affine
+  // consensus when more MFs agree with it. A straight arrival's affine consensus is kept as is.
+  bool rigid_consensus = true;
+  // The affine model's own error on a rigid panel within the thesis' re-initialization range
+  // (4.2.2: theta_Y +-30 deg, dz +-45 cm), from truth: <= 6.8 px (fender, 15 deg, -20 cm, conveyor
+  // at 10 deg), 6.2 px (fender, 30 deg, +40 cm), 2.9 px (door, 15 deg, 20 cm); plus the 2 px of
+  // integer peaks. Still far below the 23 px of the door's look-alike recesses.
+  double consensus_seed_px = 8.0;
+  // A rigid consensus must be a pose change re-initialization can register (4.2.2): a rotation
+  // within 30 deg plus 10 deg for the sled's tilt, a depth shift within 45 cm plus 15 cm.
+  double rigid_max_rotation_deg = 40.0;
+  double rigid_max_depth_shift_m = 0.6;  // |translation| of the MFs' centroid along the optical axis
+  // A view whose frames had a rigid consensus is not affine-deformed: its trajectory models each
+  // MF's own constant offset from its init position (c_i + b t; constant because the panel only
+  // translates while it crosses the window), MFs never seen taking the consensus' projection.
+  bool per_mf_deformation = true;
   // Residual scale floor, px: the offsets are integer ZNCC peaks (uniform quantization, 0.29 px
   // per axis) and a robust scale from few residuals can collapse to 0.
   double min_sigma_px = 0.5;
@@ -355,7 +376,11 @@ struct DetectionOptions {
   bool arrival_rule = true;
   // The MFs' offset at the closest approach of a turned / shifted arrival: theta_Y = 30 deg
   // foreshortens a 300 px MF spread by 13% (+-20 px at its ends), dz = 45 cm scales it by 15%.
-  int arrival_search_px = 32;
+  // Both at once, the corner of the range (fender, 30 deg, +40 cm): the worst MF is 35 px off at
+  // the closest approach, the offsets span -35..+31 px, and +-32 px never held half of the MFs in
+  // both views for two frames (never detected). 48 = that 35 px plus one 0.5 Hz frame of travel
+  // (~11 px), so the frames either side of the minimum are measured too.
+  int arrival_search_px = 48;
   // An MF is matched when its best ZNCC reaches the acceptance level of the thesis' variance-
   // normalized correlation (5.4.2.2, VncOptions::min_score). Measured on the simulator: a 21x21
   // MF neighbourhood finds 0.5-0.7 somewhere on a textureless panel (or background) within the

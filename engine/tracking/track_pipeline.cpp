@@ -48,7 +48,7 @@ Expected<TrackResult> runTrackPipeline(const Dataset& ds, const InitializationDa
                      std::to_string(cam.height) + " (calib/sspme.yml)");
   auto created = ObjectDetector::create(init, options.detection);
   if (!created) return makeError("track: " + created.message());
-  ArrivalDetector detector(std::move(*created));
+  ArrivalDetector detector(std::move(*created), ds.sspme);
 
   TrackResult result;
   result.dataset = ds.dir;

@@ -5,12 +5,16 @@
 // hiding most MFs around the closest approach. Acceptance (issue 5): detection within one frame of
 // the closest approach, at any frame rate from 0.5 to 30 Hz.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "engine/station/default_rigs.h"
 #include "engine/tracking/arrival_trajectory.h"
+#include "engine/tracking/mf_pattern_pose.h"
 
 namespace pm {
 namespace {
@@ -147,6 +151,104 @@ TEST(ArrivalTrajectory, NoPredictionWithoutMeasuredMotion) {
     traj.add(k * 0.1, off[0], m[0], off[1], m[1]);
     EXPECT_FALSE(traj.predict(k * 0.1).valid) << "frame " << k;
   }
+}
+
+// A curved panel (a fender-like MF set whose depth grows quadratically across it) seen by the
+// station's rig, arriving turned by yaw_deg about its centroid and shifted dz towards the
+// cameras, on a conveyor along CamR's X at 1.5 cm/s that passes the init position at t = 20 s.
+struct TurnedCurvedArrival {
+  StereoRig rig = defaultSspmeRig();
+  std::vector<Vec3> mf;  // init, CamR, metres
+  Vec3 centroid = Vec3::Zero();
+  Mat3 turn = Mat3::Identity();
+  double dz = 0.0;
+  explicit TurnedCurvedArrival(double yaw_deg, double dz_m) : dz(dz_m) {
+    const double xs[10] = {-0.30, -0.12, 0.05, 0.22, 0.30, -0.25, -0.05, 0.12, 0.26, 0.0};
+    const double ys[10] = {-0.12, -0.14, -0.10, -0.13, 0.05, 0.12, 0.14, 0.11, 0.13, 0.0};
+    for (int i = 0; i < 10; ++i) mf.emplace_back(xs[i], ys[i], 3.1 + 0.9 * xs[i] * xs[i]);  // 8 cm deep at the ends
+    for (const Vec3& x : mf) centroid += x;
+    centroid /= 10.0;
+    turn = Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Vec3::UnitY()).toRotationMatrix();
+  }
+  Vec3 at(size_t i, double t) const {
+    return turn * (mf[i] - centroid) + centroid + Vec3(0.015 * (t - 20.0), 0.0, -dz);
+  }
+  Vec2 project(int v, const Vec3& x) const {
+    return v == 0 ? rig.left.project(rig.right_to_left.apply(x)) : rig.right.project(x);
+  }
+  std::vector<Vec2> init(int v) const {
+    std::vector<Vec2> out;
+    for (const Vec3& x : mf) out.push_back(project(v, x));
+    return out;
+  }
+  Vec2 offset(int v, size_t i, double t) const { return project(v, at(i, t)) - project(v, mf[i]); }
+  PatternView pattern(int v) const {
+    std::vector<Vec3> pts;
+    for (const Vec3& x : mf) pts.push_back(v == 0 ? rig.right_to_left.apply(x) : x);
+    return makePatternView(v == 0 ? rig.left : rig.right, pts);
+  }
+  double worst(double t) const {
+    double w = 0.0;
+    for (int v = 0; v < 2; ++v)
+      for (size_t i = 0; i < mf.size(); ++i) w = std::max(w, offset(v, i, t).norm());
+    return w;
+  }
+};
+
+// The rigid motion of the 3D MFs reproduces the projected offsets of a 30 deg, 40 cm nearer arrival
+// from the init pose as the start (the corner of the thesis' re-initialization range, 4.2.2).
+TEST(MfPatternPose, FitsATurnedAndNearerCurvedPanel) {
+  const TurnedCurvedArrival s(30.0, 0.40);
+  for (int v = 0; v < 2; ++v) {
+    std::vector<Vec2> d;
+    for (size_t i = 0; i < s.mf.size(); ++i) d.push_back(s.offset(v, i, 18.0));
+    Vec2 mean = Vec2::Zero();
+    for (const Vec2& x : d) mean += x;
+    const PatternPose p = fitPatternPose(s.pattern(v), d, std::vector<char>(d.size(), 1), mean / double(d.size()));
+    ASSERT_TRUE(p.ok) << "view " << v;
+    double worst = 0.0;
+    for (size_t i = 0; i < d.size(); ++i) worst = std::max(worst, (p.offsets[i] - d[i]).norm());
+    EXPECT_LT(worst, 0.01) << "view " << v;  // exact data: only the solver's tolerance remains
+    EXPECT_NEAR(p.rotationDeg(), 30.0, 0.1) << "view " << v;
+    EXPECT_NEAR(p.translation.z(), -0.40, 0.005) << "view " << v;
+  }
+}
+
+// Integer ZNCC peaks of that kind of arrival (15 deg, 20 cm nearer: the simulator's turned fender)
+// at 0.5 Hz. An affine image motion is not the curved, turned pattern's: few MFs agree within
+// 2 px and the closest approach is mispredicted; the rigid consensus keeps (nearly) every MF and
+// predicts the closest approach to a fraction of the 2 s frame period.
+TEST(ArrivalTrajectory, RigidConsensusKeepsTheMfsOfATurnedCurvedPanel) {
+  const TurnedCurvedArrival s(15.0, 0.20);
+  double t_min = 0.0, best = 1e9;
+  for (double t = 10.0; t < 30.0; t += 0.001)
+    if (s.worst(t) < best) best = s.worst(t), t_min = t;
+  ArrivalTrajectory rigid(s.init(0), s.init(1), {}, s.pattern(0), s.pattern(1));
+  ArrivalTrajectory affine(s.init(0), s.init(1));
+  int rigid_inliers = 10, affine_inliers = 0;
+  for (double t = t_min - 6.0; t <= t_min + 0.01; t += 2.0) {
+    std::vector<Vec2> off[2];
+    std::vector<char> m[2];
+    for (int v = 0; v < 2; ++v)
+      for (size_t i = 0; i < s.mf.size(); ++i) {
+        const Vec2 o = s.offset(v, i, t);
+        off[v].emplace_back(std::round(o.x()), std::round(o.y()));
+        m[v].push_back(1);
+      }
+    const FrameConsensus r = rigid.add(t, off[0], m[0], off[1], m[1]);
+    const FrameConsensus a = affine.add(t, off[0], m[0], off[1], m[1]);
+    rigid_inliers = std::min({rigid_inliers, r.inliers[0], r.inliers[1]});
+    affine_inliers = std::max({affine_inliers, a.inliers[0], a.inliers[1]});
+    EXPECT_TRUE(r.rigid[0] && r.rigid[1]) << "t " << t;
+  }
+  EXPECT_GE(rigid_inliers, 9);
+  EXPECT_LE(affine_inliers, 6) << "the affine consensus holds this pattern: the test no longer shows the rigid one";
+  const ClosestApproach a = rigid.predict(t_min);
+  ASSERT_TRUE(a.valid);
+  EXPECT_NEAR(a.t, t_min, 0.25);  // an eighth of the frame period
+  EXPECT_NEAR(a.worst_px, best, 1.0);
+  std::printf("turned curved panel: closest approach %.2f s (%.1f px); rigid %.2f s (%.1f px), inliers >= %d; affine "
+              "inliers <= %d\n", t_min, best, a.t, a.worst_px, rigid_inliers, affine_inliers);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 // door-all at 3 Hz. Rendered by `panelmark sim` (12 frames at 0.5 Hz: the init pose is passed at
 // frame 10; 37 at 3 Hz); skipped without the binary.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include "engine/dataset/truth.h"
 #include "engine/tracking/object_detector.h"
 #include "engine/tracking/setup_controller.h"
+#include "engine/tracking/track_pipeline.h"
 #include "tests/engine/tracking/sim_test_support.h"
 
 namespace pm {
@@ -57,8 +59,11 @@ std::string renderSeeded(const std::string& label, const std::string& scenario, 
   return test::renderSim("pm_detect_sim", label, scenario, args, frames, seed);
 }
 
+// rig: as the track pipeline runs it, with the dataset's stereo rig (the rigid MF consensus,
+// ArrivalTrajectoryOptions::rigid_consensus); without it, the affine consensus alone.
 DetectionRun detect(const std::string& scenario, const std::string& args = "", int frames = 12,
-                    const std::string& label = "", const DetectionOptions& options = {}, int seed = 0) {
+                    const std::string& label = "", const DetectionOptions& options = {}, int seed = 0,
+                    bool rig = false) {
   DetectionRun run;
   const std::string dir = seed > 0 ? renderSeeded(label.empty() ? scenario : label, scenario, args, frames, seed)
                                    : render(label.empty() ? scenario : label, scenario, args, frames);
@@ -74,7 +79,7 @@ DetectionRun detect(const std::string& scenario, const std::string& args = "", i
   EXPECT_TRUE(created.ok()) << created.message();
   if (!created) return run;
   const ObjectDetector signatures_only = *created;
-  ArrivalDetector arrival(std::move(*created));
+  ArrivalDetector arrival = rig ? ArrivalDetector(std::move(*created), ds->sspme) : ArrivalDetector(std::move(*created));
   double closest = 1e9;
   for (const TruthFrame& f : truth->frames) {
     if (f.index >= ds->frameCount()) break;
@@ -196,6 +201,104 @@ TEST_F(DetectionSim, DoorAllAtOneHertzDoesNotWaitPastTheClosestApproach) {
   ASSERT_LT(r.closest, 39);  // the approach lies inside the rendered frames
   ASSERT_GE(r.detected, 0);
   EXPECT_LE(std::abs(r.detected - r.closest), 1);
+}
+
+// The fender arriving turned (door-rotated's arrival: 15 deg, 20 cm nearer, conveyor at 10 deg),
+// seed 13, 11 frames: its closest approach is frame 9 (18.3 px). The turned, curved fender's MF
+// pattern is no affine image of its init pattern (truth: up to 6.8 px off the best affine fit),
+// so at most 4 of its 10 MFs agreed within 2 px: the frame nearest the minimum was not well seen,
+// the next ones had no consensus, the closest approach was predicted a frame late (19.8 s for
+// 17.5 s) and the detector fired only as the panel left the window (frame 12; re-initialized
+// there, the panel was lost at 28 px RMS). The rigid motion of the set-up's 3D MFs is the
+// pattern's exact model: with the rig the rule fires at the closest approach.
+TEST_F(DetectionSim, TurnedFenderFiresWithinOneFrameOfItsClosestApproachWithTheRigidConsensus) {
+  const std::string args = "--set panel.type=fender";
+  const DetectionRun r = detect("door-rotated", args, 11, "fender-rotated-s13", {}, 13, true);
+  EXPECT_LT(r.criterion, 0);
+  ASSERT_GE(r.closest, 0);
+  ASSERT_GE(r.detected, 0);
+  EXPECT_LE(std::abs(r.detected - r.closest), 1);
+  EXPECT_EQ(r.reason, DetectionReason::Arrived);
+  DetectionOptions affine;
+  affine.trajectory.rigid_consensus = false;
+  const DetectionRun a = detect("door-rotated", args, 11, "fender-rotated-s13", affine, 13, true);
+  EXPECT_TRUE(a.detected < 0 || a.detected > a.closest + 1)
+      << "the affine consensus fires in time here: the test no longer shows the rigid consensus";
+}
+
+// Runs the track pipeline on a render: its detection frame and the worst MF 2D error over the
+// tracked frames, visible and hidden MFs apart (truth visibility).
+struct PipelineRun {
+  int detected = -1;
+  int tracked = 0;
+  double worst_visible = 0.0, worst_hidden = 0.0;
+};
+PipelineRun trackRender(const std::string& dir) {
+  PipelineRun out;
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  EXPECT_TRUE(ds.ok() && truth.ok());
+  if (!ds || !truth) return out;
+  auto init = setupFrom(*ds);
+  EXPECT_TRUE(init.ok()) << init.message();
+  if (!init) return out;
+  auto run = runTrackPipeline(*ds, *init, {});
+  EXPECT_TRUE(run.ok()) << run.message();
+  if (!run) return out;
+  out.detected = run->detected_frame.value_or(-1);
+  for (const TrackFrameResult& f : run->frames) {
+    if (f.mf_left.empty()) continue;
+    const TruthFrame& t = truth->frames[size_t(f.index)];
+    for (size_t i = 0; i < f.mf_left.size(); ++i) {
+      const double el = (f.mf_left[i] - t.pose.mf_left[i]).norm(), er = (f.mf_right[i] - t.pose.mf_right[i]).norm();
+      (t.visible_left[i] ? out.worst_visible : out.worst_hidden) =
+          std::max(t.visible_left[i] ? out.worst_visible : out.worst_hidden, el);
+      (t.visible_right[i] ? out.worst_visible : out.worst_hidden) =
+          std::max(t.visible_right[i] ? out.worst_visible : out.worst_hidden, er);
+    }
+    ++out.tracked;
+  }
+  std::printf("%s: detected %d, %d frames with MFs, worst MF %.2f px visible, %.2f px hidden\n", dir.c_str(),
+              out.detected, out.tracked, out.worst_visible, out.worst_hidden);
+  return out;
+}
+
+// The same arrival through the whole track pipeline: detected at the closest approach, then
+// re-initialized and tracked with every MF within the 2.5 px of truth (no occluders here).
+TEST_F(DetectionSim, TurnedFenderIsTrackedFromItsDetection) {
+  const std::string dir = renderSeeded("fender-rotated-s13", "door-rotated", "--set panel.type=fender", 11, 13);
+  ASSERT_FALSE(dir.empty());
+  const PipelineRun r = trackRender(dir);
+  EXPECT_LE(std::abs(r.detected - 9), 1);  // closest approach: frame 9 (18.3 px)
+  EXPECT_GE(r.tracked, 2);
+  EXPECT_LE(r.worst_visible, 2.5);
+}
+
+// The corner of the re-initialization range the thesis claims (4.2.2: theta_Y 30 deg, dz +40 cm
+// of +-45), the fender with two people, seed 3, 11 frames: the yaw spreads the MFs' offsets by
+// ~50 px across the pattern, so at its closest approach (frame 9) the worst MF is 35 px from its
+// init position and the MFs' offsets span -35..+7 px in CamL, -25..+31 px in CamR. Within the
+// former +-32 px search at most one frame had half of the MFs in both views and the panel was
+// never detected; +-48 px (DetectionOptions::arrival_search_px) covers that spread plus one
+// 0.5 Hz frame of travel. Then re-initialization registers the offset and the MFs are tracked
+// within the bars (2.5 px visible, 4 px hidden).
+TEST_F(DetectionSim, FenderTurned30DegAnd40cmNearerIsDetectedAtItsClosestApproachAndTracked) {
+  const std::string args = "--set panel.yaw_deg=30 --set panel.offset_z_cm=40";
+  const DetectionRun r = detect("fender-people", args, 11, "fender-yaw30-dz40", {}, 3, true);
+  EXPECT_LT(r.criterion, 0);
+  ASSERT_GE(r.closest, 0);
+  ASSERT_GE(r.detected, 0);
+  EXPECT_LE(std::abs(r.detected - r.closest), 1);
+  DetectionOptions narrow;
+  narrow.arrival_search_px = 32;
+  const DetectionRun n = detect("fender-people", args, 11, "fender-yaw30-dz40", narrow, 3, true);
+  EXPECT_TRUE(n.detected < 0 || n.detected > n.closest + 1)
+      << "the +-32 px search detects in time here: the test no longer shows the wider search";
+  const PipelineRun p = trackRender(renderSeeded("fender-yaw30-dz40", "fender-people", args, 11, 3));
+  EXPECT_LE(std::abs(p.detected - r.closest), 1);
+  EXPECT_GE(p.tracked, 1);
+  EXPECT_LE(p.worst_visible, 2.5);
+  EXPECT_LE(p.worst_hidden, 4.0);
 }
 
 }  // namespace
