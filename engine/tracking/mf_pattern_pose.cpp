@@ -61,18 +61,30 @@ PatternPose fitPatternPose(const PatternView& v, const std::vector<Vec2>& offset
     for (size_t k = 0; k < idx.size(); ++k) r.segment<2>(2 * long(k)) = pr[idx[k]] - offsets[idx[k]];
     return r;
   };
-  // Forward differences: 1e-5 rad / 0.01 mm move an MF at 3 m by ~0.005 px, where the
-  // projection's curvature errs by far less than the offsets' 0.3 px quantization.
-  const double step = 1e-5;
+  // Analytic Jacobian of the ideal pinhole projection (the rig's mild distortion left out) and,
+  // for the rotation, of a small rotation applied after the current one: the exact residual with
+  // an approximate Jacobian converges to the same minimum, at a fifth of the cost of differences
+  // (detection <= 1 ms per frame pair).
+  auto jacobian = [&](const Eigen::Matrix<double, 6, 1>& q) {
+    const Mat3 R = rotationFromVector(q.head<3>());
+    Eigen::MatrixXd J(m, 6);
+    for (size_t k = 0; k < idx.size(); ++k) {
+      const Vec3 a = R * (v.points[idx[k]] - v.centroid);
+      const Vec3 x = a + v.centroid + q.tail<3>();
+      Eigen::Matrix<double, 2, 3> P;
+      P << v.camera.K(0, 0) / x.z(), 0.0, -v.camera.K(0, 0) * x.x() / (x.z() * x.z()),
+          0.0, v.camera.K(1, 1) / x.z(), -v.camera.K(1, 1) * x.y() / (x.z() * x.z());
+      Mat3 skew;
+      skew << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+      J.block<2, 3>(2 * long(k), 0) = -P * skew;
+      J.block<2, 3>(2 * long(k), 3) = P;
+    }
+    return J;
+  };
   Eigen::VectorXd r = residual(p);
   double cost = r.squaredNorm(), lambda = 1e-3;
   for (int it = 0; it < iterations; ++it) {
-    Eigen::MatrixXd J(m, 6);
-    for (int j = 0; j < 6; ++j) {
-      Eigen::Matrix<double, 6, 1> a = p;
-      a(j) += step;
-      J.col(j) = (residual(a) - r) / step;
-    }
+    const Eigen::MatrixXd J = jacobian(p);
     const Eigen::Matrix<double, 6, 6> N = J.transpose() * J;
     const Eigen::Matrix<double, 6, 1> g = J.transpose() * r;
     bool improved = false;
@@ -81,7 +93,12 @@ PatternPose fitPatternPose(const PatternView& v, const std::vector<Vec2>& offset
       A.diagonal() *= 1.0 + lambda;
       const Eigen::Matrix<double, 6, 1> dp = -A.ldlt().solve(g);
       if (!dp.allFinite()) break;
-      const Eigen::Matrix<double, 6, 1> q = p + dp;
+      // The rotation step is applied after the current rotation (the Jacobian's), the
+      // translation added.
+      Eigen::Matrix<double, 6, 1> q = p;
+      const Eigen::AngleAxisd turned(rotationFromVector(dp.head<3>()) * rotationFromVector(p.head<3>()));
+      q.head<3>() = turned.angle() * turned.axis();
+      q.tail<3>() += dp.tail<3>();
       const Eigen::VectorXd rq = residual(q);
       if (rq.allFinite() && rq.squaredNorm() < cost) {
         const double gain = cost - rq.squaredNorm();
