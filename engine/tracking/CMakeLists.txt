@@ -8,6 +8,7 @@ target_sources(pm_engine PRIVATE
   start_model_fusion.cpp
   start_noise_estimate.cpp
   corner_model_fit.cpp
+  stereo_corner_model_pairing.cpp
   hole_centre_refinement.cpp
   noise_estimate.cpp
   noise_scaled_options.cpp

@@ -440,6 +440,7 @@ const char* cornerModelStatusName(CornerModelStatus s) {
     case CornerModelStatus::LowContrast: return "low_contrast";
     case CornerModelStatus::TooFar: return "too_far";
     case CornerModelStatus::Unpaired: return "unpaired";
+    case CornerModelStatus::Transferred: return "transferred";
   }
   return "?";
 }

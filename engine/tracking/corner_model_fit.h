@@ -34,6 +34,8 @@ enum class CornerModelStatus {
   LowContrast,   // |g_in - g_out| below min_contrast_ratio x noise
   TooFar,        // the corner left max_shift_px or the MF's window
   Unpaired,      // accepted in this view only: stereo set-up kept cornerSubPix (mf_refinement.h)
+  Transferred,   // not accepted here: the other view's model corner registered into this view
+                 // (pairCornerModels, stereo_corner_model_pairing.h)
 };
 
 const char* cornerModelStatusName(CornerModelStatus s);

@@ -145,7 +145,11 @@ void keepCornerModelInBothViews(std::vector<Vec2>& lp, std::vector<CornerModelSt
                                 const std::vector<bool>& rf, double max_common_bias_px) {
   const size_t n = std::min({lp.size(), ls.size(), lc.size(), lf.size(), rp.size(), rs.size(), rc.size(), rf.size()});
   for (size_t i = 0; i < n; ++i) {
-    const bool l = ls[i] == CornerModelStatus::Refined, r = rs[i] == CornerModelStatus::Refined;
+    // A transferred corner is the other view's model corner (pairCornerModels): alike already.
+    const auto accepted = [](CornerModelStatus s) {
+      return s == CornerModelStatus::Refined || s == CornerModelStatus::Transferred;
+    };
+    const bool l = accepted(ls[i]), r = accepted(rs[i]);
     if (l == r) continue;
     if (l && rf[i] && (lc[i] - lp[i]).norm() <= max_common_bias_px) { lp[i] = lc[i]; ls[i] = CornerModelStatus::Unpaired; }
     else if (r && lf[i] && (rc[i] - rp[i]).norm() <= max_common_bias_px) { rp[i] = rc[i]; rs[i] = CornerModelStatus::Unpaired; }

@@ -28,7 +28,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CornerModelOptions, enabled, min
                                                 min_opening_deg, max_opening_deg, max_sigma_px, max_shift_px,
                                                 retry_from_window_centre_px, junction, junction_min_cost_drop,
                                                 junction_min_sector_deg, bevel, bevel_min_inner_px,
-                                                unpaired_max_shift_px)
+                                                unpaired_max_shift_px, pair_max_move_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HoleCentreOptions, enabled, min_radius_px, max_radius_px,
                                                 log_sigma_min_px, log_sigma_max_px, log_scales, min_blur_px,
                                                 max_blur_px, margin_blur_widths, max_iterations,

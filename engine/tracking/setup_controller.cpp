@@ -12,6 +12,7 @@
 #include "engine/tracking/silhouette_rematch.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/stereo_initialization.h"
+#include "engine/tracking/stereo_corner_model_pairing.h"
 #include "engine/tracking/topology_buffers.h"
 
 namespace pm {
@@ -165,6 +166,37 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                                &rig, o.stereo_restore_epipolar_px);
   if (!stereo) return makeError("set-up: " + stereo.message());
   rep.refined_right = stereo->refined;
+  // The model's corners paired like with like (stereo_corner_model_pairing.h): a registered
+  // disparity where both views accepted the model, the accepted view's corner registered into the
+  // other where only one did. A hole centre is its disk fit's point, whatever the corner model said.
+  {
+    std::vector<CornerModelStatus> ls = left.model_status, rs = stereo->model_status;
+    for (size_t i = 0; i < ls.size() && i < rs.size(); ++i)
+      if (i < left.hole.size() && left.hole[i].status == HoleCentreStatus::Refined)
+        ls[i] = rs[i] = CornerModelStatus::Disabled;
+    const std::vector<Vec2> before_left = left.points, before_right = stereo->right;
+    const std::vector<CornerModelStatus> ls_before = ls, rs_before = rs;
+    const CornerModelPairing pairing =
+        pairCornerModels(*il, left.points, ls, matched_from, *ir, stereo->right, rs, stereo->matched,
+                         o.refinement.corner_model, o.stereo_corner.lk_window_px);
+    for (size_t i = 0; i < pairing.transferred.size(); ++i) {
+      if (!pairing.transferred[i] && !pairing.registered[i]) continue;
+      std::ostringstream s;
+      const double ml = (left.points[i] - before_left[i]).norm(), mr = (stereo->right[i] - before_right[i]).norm();
+      if (pairing.registered[i]) {
+        s << "model corners in both views: registered disparity (CamL moved " << ml << " px, CamR " << mr << " px)";
+        rep.events.push_back({"corner_model_registered", View::Right, static_cast<int>(i), s.str()});
+        continue;
+      }
+      const bool l = ls_before[i] == CornerModelStatus::Refined;
+      (l ? stereo->model_status : left.model_status)[i] = CornerModelStatus::Transferred;
+      (l ? stereo->refined : left.refined)[i] = true;
+      (l ? rep.refined_right : rep.refined_left)[i] = true;
+      s << (l ? "CamL" : "CamR") << "'s model corner registered into " << (l ? "CamR" : "CamL") << " ("
+        << cornerModelStatusName(l ? rs_before[i] : ls_before[i]) << " there): moved " << (l ? mr : ml) << " px";
+      rep.events.push_back({"corner_model_transferred", l ? View::Right : View::Left, static_cast<int>(i), s.str()});
+    }
+  }
   // The blur model's corner only where both views accepted it (keepCornerModelInBothViews).
   keepCornerModelInBothViews(left.points, left.model_status, left.corner_points, left.refined, stereo->right,
                              stereo->model_status, stereo->corner_points, stereo->refined,

@@ -171,6 +171,16 @@ struct CornerModelOptions {
   bool bevel = true;
   // The inner corner is at least this far along the mitre: a narrower band is a line.
   double bevel_min_inner_px = 1.5;
+  // Stereo pairing of the model's corners at set-up (pairCornerModels, stereo_corner_model_pairing.h;
+  // re-initialization does not pair): the disparity of an MF accepted in both views comes from registering its neighbourhood between the
+  // views, and an MF accepted in one view only takes that view's corner registered into the other.
+  // A registration counts only when it ends within this distance of its start (0: no pairing).
+  // The two views' model corners (the start of the first) disagree by up to ~2 x the fits' error
+  // of 1-2 px at blur 3, and the transfer's start inherits the accepting view's move from its
+  // cornerSubPix point, up to max_shift_px (door blur 3 seed 1 MF 1: start 5.7 px off, the
+  // registration ended 1.4 px from the vertex); farther, the registration has left the fitted disk
+  // and may have locked onto another structure.
+  double pair_max_move_px = 6.0;
 };
 
 // Shi-Tomasi refinement of approximate MF positions inside a ROI around them (4.2.1).

@@ -39,6 +39,7 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
   }
   // Shi-Tomasi refinement in CamR, on the ROI of the gated matches (5.4.3.1).
   RefinedMfs r = refineMfs(right, g.points, refinement);
+  out.matched = g.points;
   // A gate-moved MF with no corner at its predicted position: its own LK match is kept when that
   // refines to a corner on the CamL MF's epipolar line (SetupOptions::stereo_restore_epipolar_px).
   if (rig && restore_epipolar_px > 0) {
@@ -53,6 +54,7 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
       r.refined[i] = true;
       r.model_status[i] = lk.model_status[0];
       r.corner_points[i] = lk.corner_points[0];
+      out.matched[i] = m.points[i];
       if (events) {
         std::ostringstream s;
         s << "gate prediction had no corner; LK match kept (" << d.right_px << " px from the epipolar line)";

@@ -16,6 +16,7 @@
 #include "engine/tracking/corner_model_fit.h"
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/panel_type_config.h"
+#include "engine/tracking/stereo_corner_model_pairing.h"
 
 namespace pm {
 namespace {
@@ -346,6 +347,66 @@ TEST(CornerModelFit, StereoKeepsTheModelOnlyInBothViews) {
   EXPECT_EQ(r.model_status[4], CornerModelStatus::Refined);
 }
 
+// Stereo pairing of the model's corners (stereo_corner_model_pairing.h) on two renders of one
+// blurred (2 px), noisy (sigma 2) wedge, the CamR vertex at a known disparity. Each view's model
+// corner has its own error; the registered disparity must be within 0.3 px of the true one (the
+// registration's 9x9 window on the blurred vertex under that noise; 0.3 px is ~6 mm of depth at
+// 3.1 m, the issue's set-up depth bar), where the two independent fit errors gave 0.9 px.
+TEST(CornerModelFit, StereoPairingRegistersTheDisparityAndTransfersTheModelCorner) {
+  std::mt19937 rng(5);
+  const Vec2 vl(31.3, 30.6), disparity(-6.45, 0.15), vr = vl + disparity;
+  const cv::Mat left = renderWedge(vl, 70, 30, 130, 80, 2.0, 2.0, rng);
+  const cv::Mat right = renderWedge(vr, 70, 30, 130, 80, 2.0, 2.0, rng);
+  const CornerModelOptions o;
+  const int window = StereoCornerOptions{}.lk_window_px;
+  // MF 0: both views accepted the model, errors (+0.4, +0.3) and (-0.5, -0.2) px.
+  // MF 1: CamL accepted (0.2 px off), CamR's fit failed at a cornerSubPix point 4 px inside the
+  // wedge; the matching had paired CamL's point with a CamR point 0.9 px off.
+  // MF 2: as MF 1 but CamR was never fitted (Disabled): nothing to pair.
+  std::vector<Vec2> lp = {vl + Vec2(0.4, 0.3), vl + Vec2(0.2, -0.1), vl + Vec2(0.2, -0.1)};
+  std::vector<Vec2> rp = {vr + Vec2(-0.5, -0.2), vr + Vec2(3.5, 2.0), vr + Vec2(3.5, 2.0)};
+  std::vector<CornerModelStatus> ls(3, CornerModelStatus::Refined);
+  std::vector<CornerModelStatus> rs = {CornerModelStatus::Refined, CornerModelStatus::NoWedge,
+                                       CornerModelStatus::Disabled};
+  const std::vector<Vec2> lm = lp, rm = {rp[0], vr + Vec2(0.8, -0.5), vr + Vec2(0.8, -0.5)};
+  const std::vector<Vec2> lp0 = lp, rp0 = rp;
+  const CornerModelPairing p = pairCornerModels(left, lp, ls, lm, right, rp, rs, rm, o, window);
+  ASSERT_EQ(p.registered.size(), 3u);
+  std::printf("[ measure ] disparity error registered %.3f px (fits' own %.3f), transferred %.3f px\n",
+              ((rp[0] - lp[0]) - disparity).norm(), ((rp0[0] - lp0[0]) - disparity).norm(),
+              ((rp[1] - lp[1]) - disparity).norm());
+  EXPECT_TRUE(p.registered[0]);
+  EXPECT_FALSE(p.transferred[0]);
+  EXPECT_LE(((rp[0] - lp[0]) - disparity).norm(), 0.3) << "registered disparity " << (rp[0] - lp[0]).transpose();
+  // The position: the mean of both views' corners (errors +-0.45 / +0.05 px), carried by it.
+  EXPECT_LE((lp[0] - vl).norm(), 0.3);
+  EXPECT_EQ(ls[0], CornerModelStatus::Refined);
+  EXPECT_TRUE(p.transferred[1]);
+  EXPECT_EQ(rs[1], CornerModelStatus::Transferred);
+  EXPECT_EQ(lp[1], lp0[1]);  // the accepting view keeps its corner
+  EXPECT_LE(((rp[1] - lp[1]) - disparity).norm(), 0.3) << "transferred " << (rp[1] - vr).transpose();
+  EXPECT_FALSE(p.transferred[2] || p.registered[2]);
+  EXPECT_EQ(rp[2], rp0[2]);
+  EXPECT_EQ(rs[2], CornerModelStatus::Disabled);
+  // pair_max_move_px 0: no pairing.
+  CornerModelOptions off = o;
+  off.pair_max_move_px = 0;
+  std::vector<Vec2> lq = lp0, rq = rp0;
+  std::vector<CornerModelStatus> lt(3, CornerModelStatus::Refined), rt = {CornerModelStatus::Refined,
+                                                                         CornerModelStatus::NoWedge,
+                                                                         CornerModelStatus::Disabled};
+  pairCornerModels(left, lq, lt, lm, right, rq, rt, rm, off, window);
+  EXPECT_EQ(lq, lp0);
+  EXPECT_EQ(rq, rp0);
+  // A transferred view pairs with the accepting one: keepCornerModelInBothViews leaves both.
+  std::vector<Vec2> lc = {lp[1]}, rc = {rp0[1]}, lk = {lp[1]}, rk = {rp[1]};
+  std::vector<CornerModelStatus> lks = {CornerModelStatus::Refined}, rks = {CornerModelStatus::Transferred};
+  keepCornerModelInBothViews(lk, lks, lc, {true}, rk, rks, rc, {true}, 1.0);
+  EXPECT_EQ(lk[0], lp[1]);
+  EXPECT_EQ(rk[0], rp[1]);
+  EXPECT_EQ(lks[0], CornerModelStatus::Refined);
+}
+
 // The options are panel-type settings (on by default at set-up, off at re-initialization).
 TEST(CornerModelFit, IsSetFromThePanelTypeJson) {
   EXPECT_TRUE(MfRefinementOptions{}.corner_model.enabled);
@@ -355,6 +416,9 @@ TEST(CornerModelFit, IsSetFromThePanelTypeJson) {
   EXPECT_FALSE(c->setup.refinement.corner_model.enabled);
   EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.radius_px, 9.0);
   EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.min_sigma_px, 2.0);
+  auto pm = panelTypeConfigFromJson(R"({"setup": {"refinement": {"corner_model": {"pair_max_move_px": 2.5}}}})");
+  ASSERT_TRUE(pm.ok()) << pm.message();
+  EXPECT_DOUBLE_EQ(pm->setup.refinement.corner_model.pair_max_move_px, 2.5);
   EXPECT_DOUBLE_EQ(c->setup.refinement.corner_model.max_residual_ratio, CornerModelOptions{}.max_residual_ratio);
   EXPECT_FALSE(c->reinitialization.refinement.corner_model.enabled);  // off there (its cost)
   auto bad = panelTypeConfigFromJson(R"({"setup": {"refinement": {"corner_model": {"radius": 9}}}})", "door.json");

@@ -13,6 +13,12 @@
 // views; seed 6 MFs 1 and 7 in CamR, model too far / low contrast from cornerSubPix 5-7 px off).
 // The two-region wedge itself erred by ~1 px at the mitred corners (its second facet taken for
 // skin) and at the handle pocket's narrow band; the bevel model (corner_model_fit.h) fits both.
+// Depth: each view's model error is its own, so the disparity carried it (door blur 2 seed 1:
+// Z RMS 14.6 mm, MF 8 44 mm, a wedge in CamL and a bevel in CamR; blur 3 seed 4 MF 2: CamL's fit
+// failed, its cornerSubPix point 3.5 px inside the wedge against CamR's model corner, 82 mm).
+// The stereo pairing of the model's corners (stereo_corner_model_pairing.h) registers the
+// disparity where both views accepted the model and carries the accepted corner into the other
+// view where only one did.
 
 #include <cmath>
 #include <cstdio>
@@ -65,6 +71,44 @@ TEST(SetupBlurSim, EveryDoorMfWithinTheCornerModelsBoundUnderBlur2) {
   if (std::system((test::panelmarkBinary() + " sim --list > /dev/null 2>&1").c_str()) != 0)
     GTEST_SKIP() << "panelmark sim not available";
   for (int seed : {3, 5}) checkSetupUnderBlur2(seed);
+}
+
+// The set-up's depth error per MF vs truth (CamR Z) under blur `sigma`. Bounds from the issue's
+// door-clean set-up depth bar: RMS 6 mm (0.3 px of disparity at 3.1 m); every MF within 3 x that,
+// the ratio of the max to the RMS 2D bar (1.2 / 0.4 px). Before the pairing (same
+// renders): seed 1 blur 2 RMS 14.6 / max 44.0 mm, seed 4 blur 2 8.3 / 22.5 mm, seed 4 blur 3
+// 29.7 / 81.8 mm; after 3.9 / 8.1, 3.4 / 6.7, 5.9 / 10.1 mm.
+void checkSetupDepthUnderBlur(double sigma, int seed) {
+  char args[64], label[64];
+  std::snprintf(args, sizeof args, "--set blur.sigma=%g", sigma);
+  std::snprintf(label, sizeof label, "door-clean-blur%g", sigma);
+  const std::string dir = test::renderSim("pm_setup_blur", label, "door-clean", args, 1, seed);
+  ASSERT_FALSE(dir.empty()) << "render failed";
+  auto ds = openDataset(dir);
+  auto truth = openTruth(dir);
+  ASSERT_TRUE(ds.ok() && truth.ok());
+  auto rep = test::setupReportFromDataset(*ds);
+  ASSERT_TRUE(rep.ok()) << rep.message();
+  const InitializationData& d = rep->data;
+  ASSERT_EQ(static_cast<size_t>(d.mf_3d.cols()), truth->init.mf_left.size());
+  double s2 = 0;
+  for (Eigen::Index i = 0; i < d.mf_3d.cols(); ++i) {
+    const double ez = 1e3 * std::abs(d.mf_3d(2, i) - truth->init.mf_3d(2, i));
+    std::printf("[ measure ] blur %.1f seed %d MF %ld set-up Z error %.1f mm\n", sigma, seed, static_cast<long>(i), ez);
+    EXPECT_LE(ez, 18.0) << "blur " << sigma << " seed " << seed << " MF " << i;
+    s2 += ez * ez;
+  }
+  const double rms = std::sqrt(s2 / static_cast<double>(d.mf_3d.cols()));
+  std::printf("[ measure ] blur %.1f seed %d set-up Z RMS %.1f mm\n", sigma, seed, rms);
+  EXPECT_LE(rms, 6.0) << "blur " << sigma << " seed " << seed;
+}
+
+TEST(SetupBlurSim, DoorDepthWithinTheSetupBarUnderBlur) {
+  if (std::system((test::panelmarkBinary() + " sim --list > /dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << "panelmark sim not available";
+  checkSetupDepthUnderBlur(2.0, 1);
+  checkSetupDepthUnderBlur(2.0, 4);
+  checkSetupDepthUnderBlur(3.0, 4);
 }
 
 }  // namespace
