@@ -42,6 +42,7 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
   out.predicted.assign(mf_left.size(), false);
   if (g.winner_found)
     for (size_t i = 0; i < mf_left.size(); ++i) out.predicted[i] = !g.accepted[i];
+  out.matched = g.points;
   // A gate-moved MF with no corner at its predicted position: its own LK match is kept when that
   // refines to a corner on the CamL MF's epipolar line (SetupOptions::stereo_restore_epipolar_px).
   if (rig && restore_epipolar_px > 0) {
@@ -57,6 +58,7 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
       r.model_status[i] = lk.model_status[0];
       r.corner_points[i] = lk.corner_points[0];
       out.predicted[i] = false;
+      out.matched[i] = m.points[i];
       if (events) {
         std::ostringstream s;
         s << "gate prediction had no corner; LK match kept (" << d.right_px << " px from the epipolar line)";
