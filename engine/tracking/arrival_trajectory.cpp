@@ -57,6 +57,22 @@ struct MfObservation {
 // predicted[k][i] - b t_k: one observation has no redundancy, and a background match that joined
 // one frame's consensus (v-fender-angle-20 frame 8: CamL's MF 5 at its init place, 18 px from its
 // truth) then set that MF's whole trajectory.
+// The robust residual scale of the inliers' residuals `rin` (non-empty), at least min_sigma_px:
+// for isotropic 2D Gaussian residuals the median norm is sigma * sqrt(2 ln 2); then the inliers
+// are the residuals `r` within outlier_sigmas of it. Returns whether the inlier set changed.
+bool updateInliers(const std::vector<double>& r, std::vector<double> rin, const ArrivalTrajectoryOptions& o,
+                   double* sigma, std::vector<char>* in) {
+  std::nth_element(rin.begin(), rin.begin() + long(rin.size() / 2), rin.end());
+  *sigma = std::max(o.min_sigma_px, rin[rin.size() / 2] / std::sqrt(2.0 * std::log(2.0)));
+  bool changed = false;
+  for (size_t k = 0; k < r.size(); ++k) {
+    const char keep = r[k] <= o.outlier_sigmas * *sigma;
+    changed = changed || keep != (*in)[k];
+    (*in)[k] = keep;
+  }
+  return changed;
+}
+
 ViewFit fitViewPerMf(const std::vector<MfObservation>& obs, size_t mfs, const std::vector<double>& frame_t,
                      const std::vector<const std::vector<Vec2>*>& predicted, const std::vector<int>& frame_inliers,
                      const ArrivalTrajectoryOptions& o) {
@@ -96,15 +112,7 @@ ViewFit fitViewPerMf(const std::vector<MfObservation>& obs, size_t mfs, const st
       if (in[k] && f.n[i] >= 2) rin.push_back(r[k] * std::sqrt(double(f.n[i]) / (f.n[i] - 1)));
     }
     if (rin.empty()) return f;
-    std::nth_element(rin.begin(), rin.begin() + long(rin.size() / 2), rin.end());
-    f.sigma = std::max(o.min_sigma_px, rin[rin.size() / 2] / std::sqrt(2.0 * std::log(2.0)));
-    bool changed = false;
-    for (size_t k = 0; k < obs.size(); ++k) {
-      const char keep = r[k] <= o.outlier_sigmas * f.sigma;
-      changed = changed || keep != in[k];
-      in[k] = keep;
-    }
-    if (!changed) break;
+    if (!updateInliers(r, std::move(rin), o, &f.sigma, &in)) break;
   }
   double t_sum = 0.0;
   int t_count = 0;
@@ -152,16 +160,7 @@ ViewFit fitView(const std::vector<Observation>& obs, const ArrivalTrajectoryOpti
       r[k] = (obs[k].d - (obs[k].row.transpose() * f.p).transpose()).norm();
       if (in[k]) rin.push_back(r[k]);
     }
-    std::nth_element(rin.begin(), rin.begin() + long(rin.size() / 2), rin.end());
-    // For isotropic 2D Gaussian residuals the median norm is sigma * sqrt(2 ln 2).
-    f.sigma = std::max(o.min_sigma_px, rin[rin.size() / 2] / std::sqrt(2.0 * std::log(2.0)));
-    bool changed = false;
-    for (size_t k = 0; k < obs.size(); ++k) {
-      const char keep = r[k] <= o.outlier_sigmas * f.sigma;
-      changed = changed || keep != in[k];
-      in[k] = keep;
-    }
-    if (!changed) break;
+    if (!updateInliers(r, std::move(rin), o, &f.sigma, &in)) break;
   }
   // The velocity is measured when it exceeds min_velocity_sigmas standard errors
   // (sigma * sqrt((N^-1)_bb), the same for both axes).
