@@ -33,21 +33,35 @@
 namespace pm {
 namespace {
 
+// The door-clean render at blur `sigma` (one frame, noise seed `seed`), its truth and its set-up
+// report; false (with the failure recorded) when any of them is missing.
+bool setupUnderBlur(double sigma, int seed, SetupReport* rep, Truth* truth) {
+  char args[64], label[64];
+  std::snprintf(args, sizeof args, "--set blur.sigma=%g", sigma);
+  std::snprintf(label, sizeof label, "door-clean-blur%g", sigma);
+  const std::string dir = test::renderSim("pm_setup_blur", label, "door-clean", args, 1, seed);
+  if (dir.empty()) return ADD_FAILURE() << "render failed", false;
+  auto ds = openDataset(dir);
+  auto t = openTruth(dir);
+  if (!ds.ok() || !t.ok()) return ADD_FAILURE() << "dataset or truth unreadable: " << dir, false;
+  auto r = test::setupReportFromDataset(*ds);
+  if (!r.ok()) return ADD_FAILURE() << r.message(), false;
+  *rep = std::move(*r);
+  *truth = std::move(*t);
+  return true;
+}
+
 // Per seed: every MF view within 2.5 px, and the RMS over the MF views of each camera within
 // 0.6 px, the corner model's accepted mean error on noisy blurred wedges (test_corner_model_fit,
 // FindsTheVertexOfANoisyBlurredWedge). Before the bevel model (CornerModelOptions::junction,
 // bevel) and the stereo pairing's common-bias bound (unpaired_max_shift_px): seed 3 CamL/CamR
 // RMS 0.67/0.75 px, seed 5 0.86/0.77 px; after: 0.43/0.51 and 0.52/0.53 px.
 void checkSetupUnderBlur2(int seed) {
-  const std::string dir =
-      test::renderSim("pm_setup_blur", "door-clean-blur2", "door-clean", "--set blur.sigma=2", 1, seed);
-  ASSERT_FALSE(dir.empty()) << "render failed";
-  auto ds = openDataset(dir);
-  auto truth = openTruth(dir);
-  ASSERT_TRUE(ds.ok() && truth.ok());
-  auto rep = test::setupReportFromDataset(*ds);
-  ASSERT_TRUE(rep.ok()) << rep.message();
-  const InitializationData& d = rep->data;
+  SetupReport rep;
+  Truth t;
+  if (!setupUnderBlur(2.0, seed, &rep, &t)) return;
+  const Truth* truth = &t;
+  const InitializationData& d = rep.data;
   ASSERT_EQ(d.mf_left.size(), truth->init.mf_left.size());
   double sl = 0, sr = 0;
   // 2.5 px: the largest error of an accepted corner-model fit on noisy (sigma 2) blur-2 and
@@ -79,17 +93,11 @@ TEST(SetupBlurSim, EveryDoorMfWithinTheCornerModelsBoundUnderBlur2) {
 // renders): seed 1 blur 2 RMS 14.6 / max 44.0 mm, seed 4 blur 2 8.3 / 22.5 mm, seed 4 blur 3
 // 29.7 / 81.8 mm; after 3.9 / 8.1, 3.4 / 6.7, 5.9 / 10.1 mm.
 void checkSetupDepthUnderBlur(double sigma, int seed) {
-  char args[64], label[64];
-  std::snprintf(args, sizeof args, "--set blur.sigma=%g", sigma);
-  std::snprintf(label, sizeof label, "door-clean-blur%g", sigma);
-  const std::string dir = test::renderSim("pm_setup_blur", label, "door-clean", args, 1, seed);
-  ASSERT_FALSE(dir.empty()) << "render failed";
-  auto ds = openDataset(dir);
-  auto truth = openTruth(dir);
-  ASSERT_TRUE(ds.ok() && truth.ok());
-  auto rep = test::setupReportFromDataset(*ds);
-  ASSERT_TRUE(rep.ok()) << rep.message();
-  const InitializationData& d = rep->data;
+  SetupReport rep;
+  Truth t;
+  if (!setupUnderBlur(sigma, seed, &rep, &t)) return;
+  const Truth* truth = &t;
+  const InitializationData& d = rep.data;
   ASSERT_EQ(static_cast<size_t>(d.mf_3d.cols()), truth->init.mf_left.size());
   double s2 = 0;
   for (Eigen::Index i = 0; i < d.mf_3d.cols(); ++i) {
