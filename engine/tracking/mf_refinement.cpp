@@ -55,16 +55,33 @@ RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
       }
   corners.swap(near);
   if (corners.empty() && !o.corner_model.enabled) return out;
+  // The corners' Shi-Tomasi responses at their detected (integer) positions, as
+  // goodFeaturesToTrack ranked them; only needed when some window can hold two corners.
+  std::vector<float> response(corners.size(), 0.0f);
+  if (o.min_window_response_ratio > 0.0 && corners.size() > 1) {
+    cv::Mat eig;
+    cv::cornerMinEigenVal(sub, eig, o.block_size);
+    for (size_t k = 0; k < corners.size(); ++k)
+      response[k] = eig.at<float>(cvRound(corners[k].y), cvRound(corners[k].x));
+  }
   if (!corners.empty())
     cv::cornerSubPix(sub, corners, cv::Size(o.subpix_half_window, o.subpix_half_window),
                    cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                     o.subpix_max_iterations, o.subpix_epsilon));
+  const auto inWindow = [&](const cv::Point2f& c, const Vec2& a) {
+    return std::abs(c.x + roi.x - a.x()) <= half && std::abs(c.y + roi.y - a.y()) <= half;
+  };
   for (size_t i = 0; i < approx.size(); ++i) {
+    float strongest = 0.0f;
+    for (size_t k = 0; k < corners.size(); ++k)
+      if (inWindow(corners[k], approx[i])) strongest = std::max(strongest, response[k]);
+    const double min_response = o.min_window_response_ratio * strongest;
     double best = std::numeric_limits<double>::max();
-    for (const auto& c : corners) {
+    for (size_t k = 0; k < corners.size(); ++k) {
+      const cv::Point2f& c = corners[k];
+      if (!inWindow(c, approx[i]) || response[k] < min_response) continue;
       const double dx = c.x + roi.x - approx[i].x(), dy = c.y + roi.y - approx[i].y();
-      if (std::abs(dx) > half || std::abs(dy) > half) continue;
       const double d2 = dx * dx + dy * dy;
       if (d2 < best) {
         best = d2;

@@ -2,7 +2,8 @@
 // Refinement of approximate MF positions by Shi-Tomasi corners (thesis 4.2.1): the corner
 // detector runs once on a ROI around all MFs (bounding box grown by the reserve r, clipped to
 // the image), corners are refined to sub-pixel accuracy, and each MF takes the corner nearest
-// to it inside its 9x9 window. An MF without a corner in its window keeps its position.
+// to it inside its 9x9 window, of those with at least options.min_window_response_ratio of the
+// window's strongest response. An MF without a corner in its window keeps its position.
 // Optionally (options.edge_intersection, our addition) the chosen corner is then moved to the
 // intersection of the straight edges meeting there (corner_edge_refinement.h).
 // With options.corner_model (our addition, on by default) the cornerSubPix corner is first

@@ -35,7 +35,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HoleCentreOptions, enabled, min_
                                                 noise_sigma_grey, min_contrast_sigma, max_residual_sigma,
                                                 max_centre_std_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_level, min_distance_px,
-                                                roi_reserve_px, window_px, block_size, max_corners,
+                                                roi_reserve_px, window_px, min_window_response_ratio, block_size, max_corners,
                                                 subpix_half_window, subpix_max_iterations, subpix_epsilon,
                                                 corner_model, edge_intersection, hole_centre)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoCornerOptions, enabled, edges, lk_window_px,

@@ -189,6 +189,15 @@ struct MfRefinementOptions {
   double min_distance_px = 9.0; // minimum distance between returned corners (4.2.1)
   int roi_reserve_px = 20;      // reserve r around the MFs' bounding box, clipped to image (4.2.1)
   int window_px = 9;            // a corner refines an MF when inside its 9x9 window (4.2.1)
+  // Of the corners inside an MF's window, the nearest one whose Shi-Tomasi response is at least
+  // this fraction of the window's strongest is taken (our addition; 0: the nearest, whatever its
+  // response). The window gives the engineer's click room because it "may not pinpoint exactly
+  // the location of the strong features" (4.2.1), so the MF is the window's strong corner: a
+  // tenth of its response is under a third of its gradient contrast, the level of a noise blob
+  // that passes T_Shi_Tomasi (relative to the whole ROI). Door, blur.sigma 1.2, seed 58, CamL
+  // MF 9: the corner 3 px from the truth (response 0.95 of the ROI's strongest) lost to a noise
+  // corner 0.9 px nearer the click (0.047), 8.4 px from the truth, 73 mm of depth error.
+  double min_window_response_ratio = 0.1;
   int block_size = 3;           // Shi-Tomasi covariation block (OpenCV default, [21])
   int max_corners = 500;        // upper bound for the ROI's corner list (enough for 6-12 MFs)
   int subpix_half_window = 4;   // cv::cornerSubPix half window: 9x9, the MF window of 4.2.1

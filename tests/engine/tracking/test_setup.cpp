@@ -73,6 +73,35 @@ TEST(MfRefinement, ClicksWithin3PxConvergeToTheTrueCorners) {
   EXPECT_LT(after.rms, before.rms / 4);
 }
 
+// A blurred corner and, nearer the click inside the same 9x9 window, a faint dark speck of the
+// kind sensor noise makes: both pass T_Shi_Tomasi (the speck's response is 0.03 of the corner's,
+// as a noise corner's was 0.05 in the door render this rule comes from); the MF is the window's
+// strong corner.
+TEST(MfRefinement, TheWindowsStrongCornerWinsOverANearerFaintOne) {
+  cv::Mat img(120, 120, CV_8UC1, cv::Scalar(150));
+  const Vec2 vertex(56.3, 64.6);  // the dark quadrant is x < 56.3, y > 64.6
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      if (x + 0.5 < vertex.x() && y + 0.5 > vertex.y()) img.at<uchar>(y, x) = 115;
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.2);  // the optical blur
+  const Vec2 click = vertex + Vec2(2.0, -2.5);
+  // 2x2 px, 2 grey darker, centred 4.2 px from the click (the corner is 5.8 px from it)
+  img(cv::Rect(static_cast<int>(std::lround(click.x() + 2)), static_cast<int>(std::lround(click.y() - 4)), 2, 2)) -=
+      cv::Scalar(2);
+  MfRefinementOptions nearest;
+  nearest.min_window_response_ratio = 0.0;  // the nearest corner, whatever its response
+  nearest.corner_model.enabled = false;     // cornerSubPix's points, so the choice is what is seen
+  MfRefinementOptions o;
+  o.corner_model.enabled = false;
+  const RefinedMfs old_rule = refineMfs(img, {click}, nearest), r = refineMfs(img, {click}, o);
+  std::printf("nearest corner %.2f px from the vertex, window's strong corner %.2f px\n",
+              (old_rule.points[0] - vertex).norm(), (r.points[0] - vertex).norm());
+  ASSERT_TRUE(old_rule.refined[0]);
+  EXPECT_GT((old_rule.points[0] - vertex).norm(), 5.0);  // the speck: the case the rule is for
+  ASSERT_TRUE(r.refined[0]);
+  EXPECT_LT((r.points[0] - vertex).norm(), 1.5);  // cornerSubPix on a blurred wedge (~1 px bias)
+}
+
 TEST(MfRefinement, RoiIsTheBoundingBoxGrownByTheReserveAndClipped) {
   const cv::Rect r = mfRoi({Vec2(10, 100), Vec2(200, 300)}, 20, cv::Size(640, 480));
   EXPECT_EQ(r.x, 0);  // 10 - 20 clipped
