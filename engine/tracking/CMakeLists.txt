@@ -25,6 +25,7 @@ target_sources(pm_engine PRIVATE
   coarse_gate.cpp
   signature_patch.cpp
   stereo_initialization.cpp
+  stereo_gate_prediction.cpp
   setup_controller.cpp
   object_detector.cpp
   arrival_trajectory.cpp

@@ -1,6 +1,7 @@
 #include "engine/tracking/coarse_gate.h"
 
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 
@@ -11,7 +12,7 @@ namespace pm {
 GateResult coarseGate(const std::vector<Vec2>& reference, const std::vector<Vec2>& from,
                       const std::vector<Vec2>& to, const std::vector<bool>& valid,
                       const CoarseGateOptions& o, View view,
-                      std::vector<SupervisionEvent>* events) {
+                      std::vector<SupervisionEvent>* events, const GatePredictor& predictor) {
   const int n = static_cast<int>(reference.size());
   GateResult r;
   r.points = to;
@@ -49,26 +50,49 @@ GateResult coarseGate(const std::vector<Vec2>& reference, const std::vector<Vec2
     emit("no_winning_pair", -1, "");
     return r;
   }
+  // Prediction of every MF from the two winners (their mean, so one winner's LK error is halved).
+  std::vector<Vec2> pred(n);
+  for (int k = 0; k < n; ++k)
+    pred[k] = 0.5 * (to[r.winner_i] + reference[k] - reference[r.winner_i]) +
+              0.5 * (to[r.winner_j] + reference[k] - reference[r.winner_j]);
+  std::string model = "translation";
+  auto within = [&](int k) { return valid[k] && (to[k] - pred[k]).cwiseAbs().maxCoeff() <= o.accept_radius_px; };
+  if (predictor) {
+    // From the winning pair, then from the winners plus the matches the last prediction
+    // accepted, until that set stops changing (at most once per MF).
+    std::vector<int> anchors{r.winner_i, r.winner_j};
+    for (int pass = 0; pass < n; ++pass) {
+      std::string m;
+      auto p = predictor(anchors, &m);
+      if (static_cast<int>(p.size()) != n) break;
+      pred = std::move(p);
+      model = m;
+      std::vector<int> next{r.winner_i, r.winner_j};
+      for (int k = 0; k < n; ++k)
+        if (k != r.winner_i && k != r.winner_j && within(k)) next.push_back(k);
+      if (next == anchors) break;
+      anchors = std::move(next);
+    }
+  }
   {
     std::ostringstream s;
-    s << "pair (" << r.winner_i << ", " << r.winner_j << ")";
+    s << "pair (" << r.winner_i << ", " << r.winner_j << "); prediction: " << model;
     emit("winning_pair", r.winner_i, s.str());
   }
-  // Prediction of every MF from the two winners (their mean, so one winner's LK error is halved).
   for (int k = 0; k < n; ++k) {
-    const Vec2 pred = 0.5 * (to[r.winner_i] + reference[k] - reference[r.winner_i]) +
-                      0.5 * (to[r.winner_j] + reference[k] - reference[r.winner_j]);
     if (k == r.winner_i || k == r.winner_j) continue;
-    if (valid[k] && (to[k] - pred).cwiseAbs().maxCoeff() <= o.accept_radius_px) continue;
+    if (within(k)) continue;
     std::ostringstream s;
-    s.precision(3);
+    s.precision(6);
     if (valid[k]) {
-      s << "match " << (to[k] - pred).norm() << " px from the winning pair's prediction";
+      s << "match (" << to[k].x() << ", " << to[k].y() << ") " << std::setprecision(3) << (to[k] - pred[k]).norm()
+        << " px from the winning pair's prediction (" << std::setprecision(6) << pred[k].x() << ", " << pred[k].y()
+        << ")";
       emit("corrected", k, s.str());
     } else {
       emit("replenished", k, "no valid match");
     }
-    r.points[k] = pred;
+    r.points[k] = pred[k];
     r.accepted[k] = false;
   }
   return r;

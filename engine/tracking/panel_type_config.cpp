@@ -42,6 +42,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoCornerOptions, enabled, ed
                                                 lk_max_iterations, lk_epsilon, max_disagreement_px,
                                                 corner_disparity_weight)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GatePredictionRemeasureOptions, enabled, min_disagreement_px)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoGatePredictionOptions, epipolar_plane, min_plane_spread_ratio,
+                                                anchor_epipolar_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,
                                                 max_iterations, epsilon)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CoarseGateOptions, distance_tol_px, relative_tol_px,
@@ -59,7 +61,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupQualityOptions, noise_warni
                                                 weak_depth_sigma_mm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SetupOptions, refinement, stereo_lk, gate, patch,
                                                 sampson_iterations, stereo_corner, stereo_restore_epipolar_px,
-                                                gate_prediction_remeasure, silhouette, silhouette_run, quality)
+                                                gate_prediction_remeasure, stereo_gate_prediction, silhouette, silhouette_run,
+                                                quality)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArrivalTrajectoryOptions, consensus_inlier_px,
                                                 consensus_max_scale, consensus_min_mfs, rigid_consensus,
                                                 consensus_seed_px, rigid_max_rotation_deg,

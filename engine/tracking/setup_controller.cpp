@@ -164,7 +164,7 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
   // 4.2.1 / 5.4.3.1: CamR correspondences.
   const std::vector<Vec2> matched_from = left.points;
   auto stereo = matchStereoMfs(*il, *ir, left.points, o.stereo_lk, o.gate, o.refinement, &rep.events,
-                               &rig, o.stereo_restore_epipolar_px);
+                               &rig, o.stereo_restore_epipolar_px, o.stereo_gate_prediction);
   if (!stereo) return makeError("set-up: " + stereo.message());
   rep.refined_right = stereo->refined;
   // The model's corners paired like with like (stereo_corner_model_pairing.h): a registered

@@ -267,6 +267,28 @@ struct GatePredictionRemeasureOptions {
   double min_disagreement_px = 4.5;
 };
 
+// The coarse gate's prediction in its stereo use at set-up (stereo_gate_prediction.h; our
+// addition to 5.4.3.1, set-up only: re-initialization's frame-to-frame gate keeps the thesis'
+// translation). The thesis carries the winning MF's disparity to every MF; on the verged rig the
+// door's disparities spread by ~6 px, beyond the 3.5 px acceptance radius, so correct matches
+// were replaced. With the rig known, the prediction is on the CamL MF's epipolar line at the
+// depth of a plane through the winning pair and the matches it accepts, clamped to their depth
+// range; the acceptance radius (CoarseGateOptions) is unchanged.
+struct StereoGatePredictionOptions {
+  bool epipolar_plane = true;  // on CamL's epipolar line at the plane's depth; false: the thesis' translation (Fig. 5.11)
+  // The plane is fitted only when the anchors spread in 2D: their smallest principal standard
+  // deviation in CamL must be at least this fraction of the MF pattern's largest. Extrapolating
+  // a plane k times beyond its anchors' spread multiplies their disparity error (LK, ~0.3 px) by
+  // about k; 0.25 bounds that to ~1.2 px across the pattern, a third of the acceptance radius.
+  // Fewer or collinear anchors: their mean inverse depth (still on the epipolar line).
+  double min_plane_spread_ratio = 0.25;
+  // A match the gate accepted anchors the plane only within this distance of CamL's epipolar
+  // line (ideal pixels, CamR): a correct LK match of a refined CamL MF lies well within 1 px of
+  // it (the calibration is known; the same bound as stereo_restore_epipolar_px), while the
+  // acceptance box admits matches up to 3.5 px off, e.g. an unrefined click's LK match.
+  double anchor_epipolar_px = 1.0;
+};
+
 // Pyramidal LK (Bouguet) as used between stereo views at set-up (4.2.1).
 struct LkOptions {
   int pyramid_levels = 7;       // "a depth of 7 is selected for the image pyramids" (4.2.1)
@@ -319,6 +341,7 @@ struct SetupOptions {
   // stereo registration finds CamL's MF (see above); the re-measured corner must lie within
   // stereo_restore_epipolar_px of CamL's epipolar line (the same test as the LK restore's).
   GatePredictionRemeasureOptions gate_prediction_remeasure;
+  StereoGatePredictionOptions stereo_gate_prediction;  // the gate's CamR prediction (above)
   // Our addition: MFs on the panel's silhouette are refined against the background frame, in
   // both views after the steps above (silhouette_corner_refinement.h).
   SilhouetteCornerOptions silhouette;

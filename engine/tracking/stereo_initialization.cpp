@@ -8,6 +8,7 @@
 #include "engine/tracking/coarse_gate.h"
 #include "engine/tracking/lk_registration.h"
 #include "engine/tracking/mf_refinement.h"
+#include "engine/tracking/stereo_gate_prediction.h"
 
 namespace pm {
 
@@ -16,7 +17,8 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
                                               const CoarseGateOptions& gate,
                                               const MfRefinementOptions& refinement,
                                               std::vector<SupervisionEvent>* events,
-                                              const StereoRig* rig, double restore_epipolar_px) {
+                                              const StereoRig* rig, double restore_epipolar_px,
+                                              const StereoGatePredictionOptions& prediction) {
   const LkMatches m = trackLk(left, right, mf_left, lk);
   for (size_t i = 0; i < mf_left.size(); ++i)
     if (!m.valid[i] && events) {
@@ -25,7 +27,16 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
       events->push_back({"lk_rejected", View::Right, static_cast<int>(i), s.str()});
     }
   // CamL's buffers are the reference topology; the flow is the disparity (5.4.3.1).
-  const GateResult g = coarseGate(mf_left, mf_left, m.points, m.valid, gate, View::Right, events);
+  GatePredictor predictor;
+  if (rig && prediction.epipolar_plane)
+    predictor = [&](const std::vector<int>& anchors, std::string* model) {
+      // The gate passes the winning pair first, then the matches it accepted.
+      const std::vector<int> winners(anchors.begin(), anchors.begin() + 2), accepted(anchors.begin() + 2, anchors.end());
+      const StereoGatePrediction p = predictStereoFromAnchors(*rig, mf_left, m.points, winners, accepted, prediction);
+      *model = describe(p);
+      return p.ok ? p.right : std::vector<Vec2>{};
+    };
+  const GateResult g = coarseGate(mf_left, mf_left, m.points, m.valid, gate, View::Right, events, predictor);
   StereoCorrespondence out;
   out.lk_valid = m.valid;
   out.winner_found = g.winner_found;

@@ -33,6 +33,8 @@ struct StereoCorrespondence {
   bool winner_found = false;
 };
 
+// With a rig and prediction.epipolar_plane the gate predicts on CamL's epipolar lines
+// (stereo_gate_prediction.h); otherwise the thesis' translation.
 // Fails when no winning pair exists AND some MF has no valid LK match (nothing to replenish from).
 Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat& right,
                                               const std::vector<Vec2>& mf_left,
@@ -40,7 +42,9 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
                                               const MfRefinementOptions& refinement,
                                               std::vector<SupervisionEvent>* events,
                                               const StereoRig* rig = nullptr,
-                                              double restore_epipolar_px = 0.0);
+                                              double restore_epipolar_px = 0.0,
+                                              const StereoGatePredictionOptions& prediction = {
+                                                  .epipolar_plane = false});
 
 struct CorrectedStereoMfs {
   std::vector<Vec2> left, right;  // Sampson-corrected, back in image pixels

@@ -135,3 +135,8 @@ panelmark_test(test_normal_table
   SOURCES test_normal_table.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# The coarse gate's stereo prediction at set-up (epipolar plane vs the thesis' translation), synthetic.
+panelmark_test(test_stereo_gate_prediction
+  SOURCES test_stereo_gate_prediction.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
