@@ -57,7 +57,7 @@ StereoGatePrediction predictStereoFromAnchors(const StereoRig& rig, const std::v
   }
   out.anchors_used = static_cast<int>(w.size());
   if (w.empty()) return out;
-  // The plane n.X = 1 (CamR), i.e. 1/Z = n.(u, v, 1); without a fit, Z = the anchors' mean.
+  // The plane n.X = 1 (CamR), i.e. 1/Z = n.(u, v, 1); without a fit, 1/Z = the anchors' mean.
   Vec3 n(0, 0, 0);
   for (double x : w) n.z() += x / static_cast<double>(w.size());
   if (w.size() >= 3) {

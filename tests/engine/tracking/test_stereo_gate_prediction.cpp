@@ -8,6 +8,7 @@
 
 #include "engine/station/default_rigs.h"
 #include "engine/tracking/coarse_gate.h"
+#include "engine/tracking/panel_type_config.h"
 #include "engine/tracking/stereo_gate_prediction.h"
 
 namespace pm {
@@ -126,6 +127,17 @@ TEST(StereoGatePrediction, NoAnchorInFrontOfTheCamerasKeepsTheTranslation) {
   const StereoGatePrediction s = predictStereoFromAnchors(p.rig, p.left, behind, {0}, {}, {});
   EXPECT_FALSE(s.ok);
   EXPECT_EQ(s.anchors_used, 0);
+}
+
+TEST(StereoGatePrediction, IsOnByDefaultAndSetFromThePanelTypeJson) {
+  EXPECT_TRUE(SetupOptions{}.stereo_gate_prediction.epipolar_plane);
+  auto c = panelTypeConfigFromJson(
+      R"({"setup": {"stereo_gate_prediction": {"epipolar_plane": false, "anchor_epipolar_px": 0.5}}})", "test.json");
+  ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_FALSE(c->setup.stereo_gate_prediction.epipolar_plane);
+  EXPECT_DOUBLE_EQ(c->setup.stereo_gate_prediction.anchor_epipolar_px, 0.5);
+  EXPECT_DOUBLE_EQ(c->setup.stereo_gate_prediction.min_plane_spread_ratio, 0.25);
+  EXPECT_FALSE(panelTypeConfigFromJson(R"({"setup": {"stereo_gate_prediction": {"epipolar_plane": 1}}})", "t.json").ok());
 }
 
 }  // namespace
