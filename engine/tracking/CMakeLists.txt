@@ -4,6 +4,7 @@ target_sources(pm_engine PRIVATE
   mf_refinement.cpp
   corner_edge_refinement.cpp
   stereo_corner_refinement.cpp
+  stereo_corner_noise.cpp
   gate_prediction_remeasure.cpp
   setup_depth_fusion.cpp
   start_model_fusion.cpp

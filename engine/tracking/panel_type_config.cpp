@@ -40,7 +40,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MfRefinementOptions, quality_lev
                                                 corner_model, edge_intersection, hole_centre)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StereoCornerOptions, enabled, edges, lk_window_px,
                                                 lk_max_iterations, lk_epsilon, max_disagreement_px,
-                                                corner_disparity_weight)
+                                                corner_disparity_weight, noise_reference_sigma_grey,
+                                                noise_roi_margin_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GatePredictionRemeasureOptions, enabled, min_disagreement_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LkOptions, pyramid_levels, window_px, residual_max,
                                                 max_iterations, epsilon)

@@ -146,7 +146,16 @@ ReferenceMatch registerToReference(const cv::Mat& reference, const Vec2& referen
         h00_01[1], h11_12[0], h11_12[1], h03_13[1],    //
         h02_22[0], h11_12[1], h02_22[1], h23_33[0],    //
         h03_13[0], h03_13[1], h23_33[0], h23_33[1];
-    const Eigen::Vector4d step = Hm.ldlt().solve(-Eigen::Vector4d(g01[0], g01[1], g23[0], g23[1]));
+    Eigen::Vector4d grad(g01[0], g01[1], g23[0], g23[1]);
+    if (o.gain_noise_correction && excess_noise_variance > 0.0) {
+      // ReferenceRegistrationOptions::gain_noise_correction: the current window's excess noise
+      // (its share after the bilinear sampling at c) removed from the gain's sums.
+      const double gx = c.x() - (h + 1), gy = c.y() - (h + 1);
+      const double noise = m * excess_noise_variance * bilinearVarianceFactor(gx - std::floor(gx), gy - std::floor(gy));
+      Hm(2, 2) -= noise;
+      grad[2] -= gain * noise;
+    }
+    const Eigen::Vector4d step = Hm.ldlt().solve(-grad);
     if (!step.allFinite()) return out;
     c += step.head<2>();
     gain += step[2];

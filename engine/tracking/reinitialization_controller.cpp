@@ -14,6 +14,7 @@
 #include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/setup_depth_fusion.h"
+#include "engine/tracking/stereo_corner_noise.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/mf_vote_search.h"
 #include "engine/tracking/noise_estimate.h"
@@ -563,7 +564,10 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
           }
         }
       }
-      refineStereoCorners(*gl, *gr, pl, pr, both, o.stereo_corner, &res.events);
+      // StereoCornerOptions::noise_reference_sigma_grey: weighted for this frame's noise.
+      const StereoCornerNoise corner_noise = stereoCornerOptionsAtNoise(o.stereo_corner, *gl, *gr, pl, pr);
+      if (corner_noise.ratio > 1.0) res.events.push_back({"stereo_corner_noise", View::Right, -1, corner_noise.describe()});
+      refineStereoCorners(*gl, *gr, pl, pr, both, corner_noise.options, &res.events);
       // The motion again, from the refined positions (robust weights), and with a tighter check:
       // a match the refined motion does not reproduce is an occluder-biased one.
       StereoMfMatches fm{pl, pr, cp.matched_left, cp.matched_right};

@@ -11,6 +11,7 @@
 #include "engine/tracking/signature_patch.h"
 #include "engine/tracking/silhouette_edge_run.h"
 #include "engine/tracking/silhouette_rematch.h"
+#include "engine/tracking/stereo_corner_noise.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/stereo_initialization.h"
 #include "engine/tracking/stereo_corner_model_pairing.h"
@@ -232,9 +233,19 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
       (v == 0 ? rep.data.silhouette_edges_left : rep.data.silhouette_edges_right).push_back(e);
     }
   }
-  const StereoCornerResult stereo_corners = refineStereoCorners(*il, *ir, mfl, mfr, both, o.stereo_corner, &rep.events);
+  // StereoCornerOptions::noise_reference_sigma_grey: the disparity estimates weighted for the
+  // init frames' noise (the same options for the gate predictions' re-measurement).
+  const StereoCornerNoise corner_noise = stereoCornerOptionsAtNoise(o.stereo_corner, *il, *ir, mfl, mfr);
+  SetupOptions at_noise;
+  if (corner_noise.ratio > 1.0) {
+    at_noise = o;
+    at_noise.stereo_corner = corner_noise.options;
+    rep.events.push_back({"stereo_corner_noise", View::Right, -1, corner_noise.describe()});
+  }
+  const SetupOptions& so = corner_noise.ratio > 1.0 ? at_noise : o;
+  const StereoCornerResult stereo_corners = refineStereoCorners(*il, *ir, mfl, mfr, both, so.stereo_corner, &rep.events);
   remeasureGatePredictions(*il, *ir, rig, mfl, mfr, stereo->predicted, stereo_corners,
-                           {left.model_status, left.corner_points}, o, &rep.events);
+                           {left.model_status, left.corner_points}, so, &rep.events);
   // 5.4.3.1: Sampson, twice; triangulation.
   auto corrected = correctAndTriangulate(rig, mfl, mfr, o.sampson_iterations);
   if (!corrected) return makeError("set-up: " + corrected.message());

@@ -244,6 +244,23 @@ struct StereoCornerOptions {
   // mean: 0.18-0.20 px over the travel and, at the set-up pose, cornerSubPix's smaller bias
   // (noise-free frame 10: 0.13 vs 0.17 px RMS over the 10 MFs). 0 = the registration alone.
   double corner_disparity_weight = 0.5;
+  // Under heavy sensor noise (our addition; stereo_corner_noise.h): the two figures above hold
+  // for the noise they were measured at; above noise_reference_sigma_grey, measured around the
+  // MFs of the frames being refined (RMS of the views, noise_roi_margin_px around their bounding
+  // box), with r = measured / noise_reference_sigma_grey, max_disagreement_px is multiplied by r
+  // and corner_disparity_weight divided by r^2. Why: cornerSubPix fits each view alone over the
+  // few strong-gradient pixels of a 9x9 window, so its disparity (the difference of two
+  // independent errors) grows with the noise, while the registration takes all 81 pixels of both
+  // views at once and stays dominated by the rendering's bias (the measurements above: noise-free
+  // 0.145 px each; sigma 2 registration 0.17-0.18, cornerSubPix 0.25-0.27 px). Measured at
+  // sigma 6 (door-clean seeds 21, 23: per-view corners vs registration, x-disparity error against
+  // truth): cornerSubPix 0.1-2.3 px, the registration <= 0.33 px on every MF; the disagreement
+  // of 1.6-2.9 px sent 4 MFs of seed 21 back to the per-view corners (Z 26-43 mm). An inverse-
+  // variance weight falls as 1/sigma^2 where one estimate's noise term dominates; the disagreement
+  // limit scales like the tracking tolerances (ImageNoiseOptions, tracking_options.h). At or below
+  // the reference (every sigma-2 render: 1.96-2.20 grey) nothing changes. 0 = never scaled.
+  double noise_reference_sigma_grey = 2.5;  // = ImageNoiseOptions::thresholds_sigma_grey
+  int noise_roi_margin_px = 24;             // = ImageNoiseOptions::roi_margin_px: the panel, not the background
 };
 
 // A CamR corner refined around the coarse gate's prediction (5.4.3.1: a corrected or replenished

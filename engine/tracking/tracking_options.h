@@ -216,6 +216,17 @@ struct ReferenceRegistrationOptions {
   // re-emerging beside an occluder matches ~1 px off, test_tracking_controller), stay both or
   // neither.
   bool one_view_matches = true;
+  // The registration's gain is a regression of the reference window on the current one, whose
+  // noise dilutes it (gain = cov / (var + sigma^2) < 1); with the gain short, the shift that
+  // minimizes the residual is pulled toward where the window holds more structure. Door MFs at
+  // noise.sigma 6 (the registration started on the set-up's point carried by the truth; door-
+  // clean seed 23, frames 10-20): 0.3-0.8 px toward the pattern's centre in every frame, the
+  // pattern shrunk ~0.5%, which the fine fit reads as ~15 mm of depth; at sigma 2 it is
+  // ~0.1 px. With this on, the current window's noise variance beyond the one the thresholds
+  // assume (NoiseScaling::excess_variance_grey2, after the bilinear sampling's averaging) is
+  // removed from the gain's normal equation (errors-in-variables: the gain's sum of squares and
+  // its gradient lose m sigma^2 and gain m sigma^2). Nothing changes at or below that noise.
+  bool gain_noise_correction = true;
 };
 
 // Our addition: a constant-velocity prior on the fine fit's pose (pose_refinement.h PosePrior).

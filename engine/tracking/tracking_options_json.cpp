@@ -47,7 +47,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VncOptions, mask_window_px, sear
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReferenceRegistrationOptions, enabled, window_px, max_iterations,
                                                 epsilon_px, min_zncc, max_shift_px, event_min_shift_px,
                                                 lk_step_sigma_px, match_sigma_px, start_appearance,
-                                                one_view_matches)
+                                                one_view_matches, gain_noise_correction)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MotionPriorOptions, enabled, velocity_frames, image_sigma_px,
                                                 along_sigma_mm_per_s, across_sigma_mm_per_s,
                                                 rotation_sigma_deg_per_s, seed_from_arrival,

@@ -30,6 +30,11 @@ panelmark_test(test_setup_blur_sim
   SOURCES test_setup_blur_sim.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Set-up under heavy sensor noise on simulator renders (door-clean, noise 6, seeds 21 and 24): MF depth.
+panelmark_test(test_setup_noise_sim
+  SOURCES test_setup_noise_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
 # A repeated frame while tracking (door-all seed 12, the whole travel): kept, not tracked.
 panelmark_test(test_repeated_frame_sim
   SOURCES test_repeated_frame_sim.cpp

@@ -1,8 +1,11 @@
 // Tracking thresholds adapted to the measured image noise (ImageNoiseOptions, tracking_options.h;
 // noise_scaled_options.h) and the noise-corrected ZNCC of the reference match
-// (reference_registration.h). Synthetic corners and noise images with known sigma.
+// (reference_registration.h), the registration's noise-corrected gain, and the set-up's stereo
+// corner options at the measured noise (stereo_corner_noise.h). Synthetic corners and noise
+// images with known sigma.
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <Eigen/Core>
@@ -11,6 +14,7 @@
 
 #include "engine/tracking/noise_scaled_options.h"
 #include "engine/tracking/reference_registration.h"
+#include "engine/tracking/stereo_corner_noise.h"
 #include "engine/tracking/tracking_controller.h"
 #include "tests/engine/tracking/synthetic_scene.h"
 
@@ -117,6 +121,95 @@ TEST(NoiseScaledOptions, MeasuresTheNoiseAroundTheMfs) {
   EXPECT_NEAR(mfRegionNoiseSigma(g, right_mfs, 24), 6.0, 0.4);
   EXPECT_NEAR(mfRegionNoiseSigma(g, left_mfs, 24), 2.0, 0.2);
   EXPECT_EQ(mfRegionNoiseSigma(cv::Mat(), right_mfs, 24), 0.0);
+}
+
+// ReferenceRegistrationOptions::gain_noise_correction. Started on the true corner, the
+// registration of a noisy reference window into a noisy current one is pulled toward the wedge
+// (the window's more structured side) because the noise dilutes its gain: with this corner at
+// sigma 6 the mean error along the wedge's diagonal is ~0.18 px (400 noise draws, standard error
+// ~0.02 px). Removing the excess variance (6^2 - 2.5^2, 83% of the noise) from the gain's normal
+// equation must remove at least half of the pull (what stays: the assumed noise's share and the
+// current window's gradient noise). Without excess noise nothing changes, bit for bit.
+double meanPullAlongTheWedge(double sigma, double excess_variance, bool correct, double* se) {
+  const Vec2 ref_c(40.3, 41.7), cur_c(47.6, 44.2);
+  cv::RNG none(1);
+  const cv::Mat ref0 = noisyCorner(ref_c, 0.0, none), cur0 = noisyCorner(cur_c, 0.0, none);
+  cv::Mat ref_f, cur_f;
+  ref0.convertTo(ref_f, CV_32F);
+  cur0.convertTo(cur_f, CV_32F);
+  cv::RNG rng(99);
+  ReferenceRegistrationOptions o;
+  o.gain_noise_correction = correct;
+  const Vec2 diagonal = Vec2(1.0, 1.0).normalized();  // into the wedge (x, y >= vertex)
+  double sum = 0.0, sq = 0.0;
+  const int n = 400;
+  cv::Mat noise(ref_f.size(), CV_32F), ref, cur;
+  for (int t = 0; t < n; ++t) {
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, sigma);
+    cv::Mat(ref_f + noise).convertTo(ref, CV_8U);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, sigma);
+    cv::Mat(cur_f + noise).convertTo(cur, CV_8U);
+    const ReferenceMatch m = registerToReference(ref, ref_c, cur, cur_c, Eigen::Matrix2d::Identity(), o, excess_variance);
+    const double e = (m.position - cur_c).dot(diagonal);
+    sum += e;
+    sq += e * e;
+  }
+  const double mean = sum / n;
+  if (se) *se = std::sqrt((sq / n - mean * mean) / n);
+  return mean;
+}
+
+TEST(NoiseScaledOptions, GainNoiseCorrectionRemovesThePullTowardTheWedge) {
+  const double excess = 36.0 - 2.5 * 2.5;
+  double se = 0.0;
+  const double plain = meanPullAlongTheWedge(6.0, excess, false, &se);
+  const double corrected = meanPullAlongTheWedge(6.0, excess, true, nullptr);
+  std::printf("[ measure ] pull along the wedge diagonal at sigma 6: plain %.3f, corrected %.3f px (SE %.3f)\n", plain,
+              corrected, se);
+  EXPECT_GT(plain, 5.0 * se) << "the dilution pull this test is about";
+  EXPECT_LT(std::abs(corrected), 0.5 * plain);
+  // No excess noise: the option changes nothing.
+  cv::RNG rng(5);
+  const Vec2 c(40.0, 41.0);
+  const cv::Mat ref = noisyCorner(c, 2.0, rng), cur = noisyCorner(c + Vec2(2.3, 1.6), 2.0, rng);
+  ReferenceRegistrationOptions off;
+  off.gain_noise_correction = false;
+  const ReferenceMatch a = registerToReference(ref, c, cur, c + Vec2(2.6, 1.2), Eigen::Matrix2d::Identity(), {}, 0.0);
+  const ReferenceMatch b = registerToReference(ref, c, cur, c + Vec2(2.6, 1.2), Eigen::Matrix2d::Identity(), off, 0.0);
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.zncc, b.zncc);
+}
+
+// StereoCornerOptions::noise_reference_sigma_grey: at the renders' sigma-2 noise the options stay
+// as given (bit for bit); at sigma 6 the disagreement limit scales by the noise ratio and the
+// cornerSubPix disparity weight by its inverse square. The ratio follows the measured noise
+// (Immerkaer median estimate: within a few % on Gaussian noise, MeasuresTheNoiseAroundTheMfs).
+TEST(NoiseScaledOptions, StereoCornerOptionsScaleOnlyAboveTheReferenceNoise) {
+  cv::RNG rng(11);
+  auto frame = [&](double sigma) {
+    cv::Mat f(480, 640, CV_32F, cv::Scalar(128)), n(480, 640, CV_32F);
+    for (int x = 0; x < 640; x += 40) f(cv::Rect(x, 0, 20, 480)) += 40.0;
+    rng.fill(n, cv::RNG::NORMAL, 0.0, sigma);
+    cv::Mat g;
+    cv::Mat(f + n).convertTo(g, CV_8U);
+    return g;
+  };
+  const std::vector<Vec2> mfs = {{200, 150}, {440, 160}, {320, 330}};
+  const StereoCornerOptions o;
+  const cv::Mat l2 = frame(2.0), r2 = frame(2.0);
+  const StereoCornerNoise quiet = stereoCornerOptionsAtNoise(o, l2, r2, mfs, mfs);
+  EXPECT_EQ(quiet.ratio, 1.0);
+  EXPECT_EQ(quiet.options.max_disagreement_px, o.max_disagreement_px);
+  EXPECT_EQ(quiet.options.corner_disparity_weight, o.corner_disparity_weight);
+  const cv::Mat l6 = frame(6.0), r6 = frame(6.0);
+  const StereoCornerNoise loud = stereoCornerOptionsAtNoise(o, l6, r6, mfs, mfs);
+  EXPECT_NEAR(loud.measured_sigma_grey, 6.0, 0.4);
+  EXPECT_DOUBLE_EQ(loud.ratio, loud.measured_sigma_grey / o.noise_reference_sigma_grey);
+  EXPECT_DOUBLE_EQ(loud.options.max_disagreement_px, o.max_disagreement_px * loud.ratio);
+  EXPECT_DOUBLE_EQ(loud.options.corner_disparity_weight, o.corner_disparity_weight / (loud.ratio * loud.ratio));
+  StereoCornerOptions never = o;
+  never.noise_reference_sigma_grey = 0.0;
+  EXPECT_EQ(stereoCornerOptionsAtNoise(never, l6, r6, mfs, mfs).ratio, 1.0);
 }
 
 // Scaling: only above the assumed noise; the image-space tolerances by the noise ratio.
