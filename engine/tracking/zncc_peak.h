@@ -3,6 +3,9 @@
 // cv::matchTemplate(TM_CCOEFF_NORMED) but without its per-call DFT (object detection's arrival
 // rule; reusable by any small-window ZNCC search).
 
+#include <cstdint>
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 namespace pm {
@@ -15,12 +18,20 @@ struct ZnccTemplate {
   double mean = 0.0;
   double norm = 0.0;  // sqrt(sum of (t - mean)^2)
   bool flat = false;  // zero variance: every placement scores 1, as in cv::matchTemplate
+  // The correlation's weights: rows 2p and 2p+1 of column x packed as two int16 (low: row 2p;
+  // high: row 2p+1, 0 past the last row), (rows + 1) / 2 rows of `cols` (zncc_peak.cpp).
+  std::vector<int32_t> pair_weights;
 };
 
 struct ZnccPeak {
   cv::Point at;       // top-left of the best placement inside the window
   float score = 0.f;  // its ZNCC
 };
+
+// Which code computes the cross-correlation. Every kernel gives the same result bit for bit (the
+// correlation is exact integer arithmetic); Auto takes the fastest the CPU has (AVX2 on x86-64,
+// else OpenCV's 128-bit intrinsics). The others are for tests and benchmarks.
+enum class ZnccKernel { Auto, Simd128, Scalar };
 
 // The best placement of a template inside a CV_8UC1 window (at least the template's size) by
 // ZNCC: the scores of cv::matchTemplate(TM_CCOEFF_NORMED) (same normalization and guards, but an
@@ -30,6 +41,6 @@ struct ZnccPeak {
 // matchTemplate's float DFT errs by up to ~5e-4, so where two placements score within that of
 // each other the two may pick different ones (4 searches in the 16 simulator runs of seeds 1
 // and 2; no detected frame changed, one median offset of an undetected frame moved by 1 px).
-ZnccPeak bestZncc(const cv::Mat& window, const ZnccTemplate& templ);
+ZnccPeak bestZncc(const cv::Mat& window, const ZnccTemplate& templ, ZnccKernel kernel = ZnccKernel::Auto);
 
 }  // namespace pm

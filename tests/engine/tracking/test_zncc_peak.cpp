@@ -4,9 +4,16 @@
 // 1e-4 (measured on the simulator datasets); bestZncc's cross-correlation is exact, so it is held
 // to the double reference at 1e-5 and to matchTemplate at 1e-3, and its placement must be
 // matchTemplate's whenever the best score leads the runner-up by more than that error.
+// The kernels (AVX2, 128-bit, scalar) and the pruning of placements that cannot beat the best
+// must give the placement and score of the plain implementation they replaced bit for bit: the
+// arrival rule's detection frames depend on every per-MF peak.
 
+#include <cfloat>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -51,6 +58,108 @@ cv::Mat texture(int rows, int cols, std::mt19937& rng, double sigma) {
 struct Case {
   int window_rows, window_cols, templ_size;
 };
+
+// The implementation the kernels replaced, kept as the reference: int64 integral images, the
+// correlation summed tap by tap, cv::matchTemplate's normalization and guards on every placement.
+pm::ZnccPeak plainBestZncc(const cv::Mat& window, const cv::Mat& t) {
+  const pm::ZnccTemplate templ(t);
+  const int th = t.rows, tw = t.cols, rows = window.rows - th + 1, cols = window.cols - tw + 1;
+  if (templ.flat) return {cv::Point(0, 0), 1.0f};
+  const int iw = window.cols + 1;
+  std::vector<int64_t> sum(size_t(iw) * (window.rows + 1), 0), sq(sum.size(), 0);
+  for (int y = 0; y < window.rows; ++y) {
+    int64_t rs = 0, rq = 0;
+    for (int x = 0; x < window.cols; ++x) {
+      const int v = window.at<uchar>(y, x);
+      rs += v, rq += int64_t(v) * v;
+      sum[size_t(y + 1) * iw + x + 1] = sum[size_t(y) * iw + x + 1] + rs;
+      sq[size_t(y + 1) * iw + x + 1] = sq[size_t(y) * iw + x + 1] + rq;
+    }
+  }
+  auto box = [&](const std::vector<int64_t>& s, int x, int y) {
+    return double(s[size_t(y + th) * iw + x + tw] - s[size_t(y) * iw + x + tw] - s[size_t(y + th) * iw + x] +
+                  s[size_t(y) * iw + x]);
+  };
+  const double inv_area = 1.0 / (double(th) * tw);
+  pm::ZnccPeak best{cv::Point(0, 0), -std::numeric_limits<float>::infinity()};
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      int32_t corr = 0;
+      for (int r = 0; r < th; ++r)
+        for (int c = 0; c < tw; ++c) corr += int32_t(t.at<uchar>(r, c)) * window.at<uchar>(y + r, x + c);
+      const double s = box(sum, x, y), wnd_sum2 = box(sq, x, y);
+      const double wnd_mean2 = s * s * inv_area;
+      double num = double(corr) - s * templ.mean;
+      const double diff2 = std::max(wnd_sum2 - wnd_mean2, 0.0);
+      const double d = diff2 <= std::min(0.5, 10 * FLT_EPSILON * wnd_sum2) ? 0.0 : std::sqrt(diff2) * templ.norm;
+      if (std::abs(num) < d)
+        num /= d;
+      else if (std::abs(num) < d * 1.125)
+        num = num > 0 ? 1 : -1;
+      else
+        num = 0;
+      if (float(num) > best.score) best = {cv::Point(x, y), float(num)};
+    }
+  return best;
+}
+
+// A window tiled with one random tile (exact repeats: ties at score 1, the first one must win),
+// with flat bands (zero-variance placements: the guards) and saturated pixels.
+cv::Mat tiledWindow(int rows, int cols, int tile, std::mt19937& rng) {
+  cv::Mat t(tile, tile, CV_8U);
+  std::uniform_int_distribution<int> level(0, 7);
+  for (int y = 0; y < tile; ++y)
+    for (int x = 0; x < tile; ++x) t.at<uchar>(y, x) = uchar(level(rng) * 36);  // 0..252, few levels
+  cv::Mat w(rows, cols, CV_8U);
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) w.at<uchar>(y, x) = t.at<uchar>(y % tile, x % tile);
+  w.rowRange(rows / 2, std::min(rows, rows / 2 + 3)).setTo(255);
+  w.colRange(0, std::min(cols, 4)).setTo(17);
+  return w;
+}
+
+TEST(ZnccPeak, EveryKernelGivesThePlainImplementationsPeakBitForBit) {
+  std::mt19937 rng(19);
+  // The arrival rule's searches at +-48 px (10x10 in 58x58) and +-32 px (42x42), its full-
+  // resolution refinement (21x21 in 25x25), odd shapes (tails of the 8-placement blocks, an odd
+  // number of template rows), and a wide window whose row sums need int64 (230 * 150 * 255^2 >= 2^31).
+  struct Shape {
+    int window_rows, window_cols, templ_rows, templ_cols;
+  };
+  const Shape shapes[] = {{58, 58, 10, 10}, {42, 42, 10, 10}, {25, 25, 21, 21}, {30, 13, 9, 7},
+                          {19, 61, 5, 11}, {160, 230, 150, 150}};
+  const pm::ZnccKernel kernels[] = {pm::ZnccKernel::Auto, pm::ZnccKernel::Simd128, pm::ZnccKernel::Scalar};
+  int cases = 0, ties = 0;
+  for (const Shape& k : shapes) {
+    const int trials = k.templ_rows > 100 ? 2 : 12;
+    for (int trial = 0; trial < trials; ++trial) {
+      const bool tiled = trial % 3 == 2;
+      const cv::Mat w = tiled ? tiledWindow(k.window_rows, k.window_cols, 6 + trial % 5, rng)
+                              : texture(k.window_rows, k.window_cols, rng, 0.8 + 0.2 * trial);
+      // The template: cut from the window (an exact match exists), or independent texture.
+      cv::Mat t;
+      if (trial % 2 == 0) {
+        std::uniform_int_distribution<int> px(0, k.window_cols - k.templ_cols), py(0, k.window_rows - k.templ_rows);
+        t = w(cv::Rect(px(rng), py(rng), k.templ_cols, k.templ_rows)).clone();
+      } else {
+        t = texture(k.templ_rows, k.templ_cols, rng, 1.0 + 0.1 * trial);
+      }
+      const pm::ZnccPeak want = plainBestZncc(w, t);
+      if (tiled && want.score == 1.0f) ++ties;
+      const pm::ZnccTemplate templ(t);
+      for (pm::ZnccKernel kernel : kernels) {
+        const pm::ZnccPeak got = pm::bestZncc(w, templ, kernel);
+        EXPECT_EQ(got.at, want.at) << "window " << k.window_cols << "x" << k.window_rows << " trial " << trial
+                                   << " kernel " << int(kernel);
+        EXPECT_EQ(got.score, want.score) << "window " << k.window_cols << "x" << k.window_rows << " trial "
+                                         << trial << " kernel " << int(kernel);
+      }
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 5 * 12 + 2);
+  EXPECT_GT(ties, 3);  // the tie-breaking rule was exercised
+}
 
 TEST(ZnccPeak, MatchesMatchTemplateAndTheDefinition) {
   std::mt19937 rng(7);
