@@ -122,12 +122,13 @@ TEST(ZnccPeak, EveryKernelGivesThePlainImplementationsPeakBitForBit) {
   std::mt19937 rng(19);
   // The arrival rule's searches at +-48 px (10x10 in 58x58) and +-32 px (42x42), its full-
   // resolution refinement (21x21 in 25x25), odd shapes (tails of the 8-placement blocks, an odd
-  // number of template rows), and a wide window whose row sums need int64 (230 * 150 * 255^2 >= 2^31).
+  // number of template rows, a window of the template's size: one placement), and a wide window
+  // whose row sums need int64 (230 * 150 * 255^2 >= 2^31).
   struct Shape {
     int window_rows, window_cols, templ_rows, templ_cols;
   };
   const Shape shapes[] = {{58, 58, 10, 10}, {42, 42, 10, 10}, {25, 25, 21, 21}, {30, 13, 9, 7},
-                          {19, 61, 5, 11}, {160, 230, 150, 150}};
+                          {19, 61, 5, 11}, {21, 21, 21, 21}, {160, 230, 150, 150}};
   const pm::ZnccKernel kernels[] = {pm::ZnccKernel::Auto, pm::ZnccKernel::Simd128, pm::ZnccKernel::Scalar};
   int cases = 0, ties = 0;
   for (const Shape& k : shapes) {
@@ -157,7 +158,7 @@ TEST(ZnccPeak, EveryKernelGivesThePlainImplementationsPeakBitForBit) {
       ++cases;
     }
   }
-  EXPECT_EQ(cases, 5 * 12 + 2);
+  EXPECT_EQ(cases, 6 * 12 + 2);
   EXPECT_GT(ties, 3);  // the tie-breaking rule was exercised
 }
 
