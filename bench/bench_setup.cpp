@@ -89,6 +89,29 @@ void BM_Reinitialization(benchmark::State& st) {
 }
 BENCHMARK(BM_Reinitialization)->Arg(2)->Arg(7)->Arg(8)->Arg(6)->Arg(5)->Arg(3)->Arg(4)->Arg(1)->Arg(0)->ArgName("variant")->Unit(benchmark::kMillisecond);
 
+// Re-initialization under blurred optics (door-clean blur.sigma 2, seed 3, at its detection frame;
+// the render of test_reinit_blur_sim): 0: the corner model off, as before the set-up's blur measure
+// switched it on (ReinitializationOptions::corner_model_when_blurred); 1: the default.
+void BM_ReinitializationBlur2(benchmark::State& st) {
+  static const std::string dir = pm::test::renderSim("pm_reinit_blur", "door-clean-blur2-t10", "door-clean",
+                                                     "--start 10 --set blur.sigma=2", 1, 3);
+  static const auto ds = pm::openDataset(dir);
+  static const auto init = ds ? pm::test::setupFromDataset(*ds) : pm::Expected<pm::InitializationData>(pm::makeError("no render"));
+  if (!ds || !init) {
+    st.SkipWithError("no blurred render or set-up");
+    return;
+  }
+  static const auto l = ds->loadFrame(0, pm::View::Left), r = ds->loadFrame(0, pm::View::Right);
+  if (!l || !r) {
+    st.SkipWithError("frame 0 missing");
+    return;
+  }
+  pm::ReinitializationOptions o;
+  o.corner_model_when_blurred = st.range(0) != 0;
+  for (auto _ : st) benchmark::DoNotOptimize(pm::reinitialize(*init, ds->sspme, *l, *r, o));
+}
+BENCHMARK(BM_ReinitializationBlur2)->Arg(0)->Arg(1)->ArgName("corner_model_when_blurred")->Unit(benchmark::kMillisecond);
+
 void BM_Setup(benchmark::State& st) {
   auto& s = state();
   const auto f = s.scene.render(pm::test::SetupScene::initPose());

@@ -9,6 +9,7 @@ target_sources(pm_engine PRIVATE
   start_model_fusion.cpp
   start_noise_estimate.cpp
   corner_model_fit.cpp
+  optics_blur.cpp
   stereo_corner_model_pairing.cpp
   hole_centre_refinement.cpp
   noise_estimate.cpp

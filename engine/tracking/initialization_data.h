@@ -75,6 +75,10 @@ struct InitializationData {
   std::vector<MfKind> mf_kind;
   // Per MF, click order (entries of non-silhouette MFs unset); empty = none stored.
   std::vector<SilhouetteEdges> silhouette_edges_left, silhouette_edges_right;
+  // The optics' blur the set-up's corner-model fits measured (optics_blur.h): median fitted
+  // sigma (px) of both views' MFs. Empty: no fit passed the wedge tests, or a folder written
+  // before it was stored (re-initialization then keeps its refinement options as they are).
+  std::optional<double> setup_blur_sigma_px;
 
   MfKind kind(int i) const { return i >= 0 && size_t(i) < mf_kind.size() ? mf_kind[size_t(i)] : MfKind::Corner; }
   int mfCount() const { return static_cast<int>(mf_left.size()); }

@@ -48,6 +48,7 @@ nlohmann::json buffers(const TopologyBuffers& b) {
 }
 
 constexpr const char* kReinitOffsetKey = "setup_reinit_offset";
+constexpr const char* kBlurKey = "setup_blur_sigma_px";
 
 nlohmann::json reinitOffset(const SetupReinitOffset& o) {
   if (!o.failure.empty()) return {{"failure", o.failure}};
@@ -167,6 +168,7 @@ Status writeInitializationFolder(const std::string& dir, const InitializationDat
   }
   j["options"] = nlohmann::json::parse(panelTypeConfigToJson(config));
   if (d.setup_reinit_offset) j[kReinitOffsetKey] = reinitOffset(*d.setup_reinit_offset);
+  if (d.setup_blur_sigma_px) j[kBlurKey] = *d.setup_blur_sigma_px;
   {
     std::ofstream f(tmp / kInitializationFile);
     f << j.dump(2) << "\n";
@@ -231,6 +233,15 @@ Expected<InitializationFolder> readInitializationFolder(const std::string& dir) 
       std::vector<SilhouetteEdges>& edges = v == 0 ? d.silhouette_edges_left : d.silhouette_edges_right;
       for (const auto& e : j.at(key))
         edges.push_back({{e.at(0).get<double>(), e.at(1).get<double>()}, e.at(2).get<double>()});
+    }
+    // Optional: absent when the set-up measured no blur or the folder is older than the key.
+    if (j.contains(kBlurKey)) {
+      const nlohmann::json& v = j.at(kBlurKey);
+      const double b = v.is_number() ? v.get<double>() : -1.0;
+      if (!std::isfinite(b) || b < 0.0)
+        return makeError(jp.string() + ": " + kBlurKey + " must be a non-negative number of pixels, not " +
+                         j.at(kBlurKey).dump());
+      d.setup_blur_sigma_px = b;
     }
   } catch (const nlohmann::json::exception& e) {
     return makeError(jp.string() + ": " + e.what());

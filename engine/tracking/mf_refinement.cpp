@@ -32,7 +32,8 @@ RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
                            const MfRefinementOptions& o, double noise) {
   RefinedMfs out{approx, std::vector<bool>(approx.size(), false),
                  std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled), approx,
-                 std::vector<CornerModelStatus>(approx.size(), CornerModelStatus::Disabled), approx};
+                 std::vector<CornerModelStatus>(approx.size(), CornerModelStatus::Disabled), approx,
+                 std::vector<double>(approx.size(), std::numeric_limits<double>::quiet_NaN()), {}};
   const cv::Rect roi = mfRoi(approx, o.roi_reserve_px, grey.size());
   // cornerSubPix needs its window (plus one pixel) inside the image it works on.
   if (roi.width < 2 * o.subpix_half_window + 3 || roi.height < 2 * o.subpix_half_window + 3)
@@ -91,6 +92,9 @@ RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
       }
       out.points[i] = m.point;
       out.model_status[i] = m.status;
+      if (m.status == CornerModelStatus::Refined || m.status == CornerModelStatus::Sharp ||
+          m.status == CornerModelStatus::TooFar)
+        out.model_sigma_px[i] = m.sigma_px;
       if (m.status == CornerModelStatus::Refined) out.refined[i] = true;  // (may have had no corner)
     }
     out.subpix_points[i] = out.points[i];

@@ -37,6 +37,10 @@ struct RefinedMfs {
   // cornerSubPix (or unchanged) position before it.
   std::vector<CornerModelStatus> model_status;
   std::vector<Vec2> corner_points;
+  // Per MF: the blur the model fitted (px) where the fit passed the wedge tests (Refined, Sharp,
+  // TooFar: converged, a wedge, contrast and residual consistent with the noise), else NaN. The
+  // set-up's measure of the optics' blur (optics_blur.h).
+  std::vector<double> model_sigma_px;
   // Per MF: the round-hole test (hole_centre_refinement.h). When Refined, the disk centre is the
   // MF's point (and its subpix point), whatever the corner detector found.
   std::vector<HoleCentreResult> hole;

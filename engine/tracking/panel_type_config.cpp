@@ -94,7 +94,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReinitializationOptions, registr
                                                 refinement_max_shift_px, match_sigma_px,
                                                 max_stereo_pose_sigma_px, previous_frame_fallback,
                                                 previous_frame_agreement_px, start_fit_measured_only,
-                                                stereo_lk, refinement, sampson_iterations, stereo_corner,
+                                                stereo_lk, refinement, corner_model_when_blurred,
+                                                corner_model_min_setup_blur_px, sampson_iterations, stereo_corner,
                                                 refine_by_setup_kind, hole_centre, silhouette, unrefined_silhouette_from_motion,
                                                 setup_depth_fusion, fusion_setup_sigma_px,
                                                 fusion_reinit_sigma_px)

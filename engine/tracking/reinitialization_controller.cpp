@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <sstream>
 
 #include <opencv2/calib3d.hpp>
@@ -14,6 +15,7 @@
 #include "engine/tracking/mf_local_search.h"
 #include "engine/tracking/mf_refinement.h"
 #include "engine/tracking/setup_depth_fusion.h"
+#include "engine/tracking/stereo_corner_model_pairing.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/mf_vote_search.h"
 #include "engine/tracking/noise_estimate.h"
@@ -423,6 +425,42 @@ void fuseWithSetupMfs(const StereoRig& rig, const InitializationData& init, cons
   }
 }
 
+// The corner model's corners paired across the views as at set-up (setup_controller.cpp;
+// ReinitializationOptions::corner_model_when_blurred): the MFs matched in both views and refined as
+// corners only; an MF the other view's model corner was registered into counts as refined there.
+void pairModelCorners(const cv::Mat& gl, const cv::Mat& gr, const InitializationData& init,
+                      const ConsensusPositions& cp, const ReinitializationOptions& o,
+                      const CornerModelOptions& model, RefinedMfs& fl, RefinedMfs& fr,
+                      std::vector<SupervisionEvent>& events) {
+  std::vector<CornerModelStatus> ls = fl.model_status, rs = fr.model_status;
+  for (size_t i = 0; i < ls.size() && i < rs.size(); ++i)
+    if (!cp.matched_left[i] || !cp.matched_right[i] || (o.refine_by_setup_kind && init.kind(int(i)) != MfKind::Corner))
+      ls[i] = rs[i] = CornerModelStatus::Disabled;
+  const std::vector<Vec2> before_l = fl.points, before_r = fr.points;
+  const std::vector<CornerModelStatus> ls_before = ls;
+  const CornerModelPairing pairing =
+      pairCornerModels(gl, fl.points, ls, cp.left, gr, fr.points, rs, cp.right, model, o.stereo_corner.lk_window_px);
+  for (size_t i = 0; i < ls.size(); ++i) {
+    if (!pairing.registered[i] && !pairing.transferred[i]) continue;
+    std::ostringstream s;
+    const double ml = (fl.points[i] - before_l[i]).norm(), mr = (fr.points[i] - before_r[i]).norm();
+    if (pairing.registered[i]) {
+      s << "model corners in both views: registered disparity (CamL moved " << ml << " px, CamR " << mr << " px)";
+      events.push_back({"corner_model_registered", View::Right, int(i), s.str()});
+      continue;
+    }
+    const bool l = ls_before[i] == CornerModelStatus::Refined;
+    (l ? fr.refined : fl.refined)[i] = true;
+    s << (l ? "CamL" : "CamR") << "'s model corner registered into " << (l ? "CamR" : "CamL") << ": moved "
+      << (l ? mr : ml) << " px";
+    events.push_back({"corner_model_transferred", l ? View::Right : View::Left, int(i), s.str()});
+  }
+  keepCornerModelInBothViews(fl.points, ls, fl.corner_points, fl.refined, fr.points, rs, fr.corner_points, fr.refined,
+                             model.unpaired_max_shift_px);
+  for (size_t i = 0; i < ls.size(); ++i)
+    if (ls[i] != CornerModelStatus::Disabled) { fl.model_status[i] = ls[i]; fr.model_status[i] = rs[i]; }
+}
+
 }  // namespace
 
 Expected<ReinitializationResult> reinitialize(const InitializationData& init, const StereoRig& rig,
@@ -440,6 +478,18 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
   ReinitializationResult res;
   res.predicted_left.assign(n, false);
   res.predicted_right.assign(n, false);
+  // Under blurred optics the set-up's corner model refines here too (corner_model_when_blurred).
+  std::optional<MfRefinementOptions> blurred;
+  if (o.corner_model_when_blurred && !o.refinement.corner_model.enabled && init.setup_blur_sigma_px &&
+      *init.setup_blur_sigma_px >= o.corner_model_min_setup_blur_px) {
+    blurred = o.refinement;
+    blurred->corner_model.enabled = true;
+    std::ostringstream s;
+    s << "set-up blur " << *init.setup_blur_sigma_px << " px (at least " << o.corner_model_min_setup_blur_px
+      << "): the corner model refines the MFs";
+    res.events.push_back({"corner_model_on", View::Left, -1, s.str()});
+  }
+  const MfRefinementOptions& refinement = blurred ? *blurred : o.refinement;
   std::vector<Vec2> pl, pr;  // positions handed to Sampson and triangulation
   // CamL first (5.4.3.2).
   std::vector<SupervisionEvent> reg_events;
@@ -464,8 +514,10 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
       res.registered_right = cp.right;
       // Shi-Tomasi (4.2.2) on the matched MFs only, and only to a corner near the registered
       // position; an MF placed by the motion keeps its projection (nothing of it was seen).
-      const RefinedMfs fl = refineMfs(*gl, cp.left, o.refinement);
-      const RefinedMfs fr = refineMfs(*gr, cp.right, o.refinement);
+      RefinedMfs fl = refineMfs(*gl, cp.left, refinement);
+      RefinedMfs fr = refineMfs(*gr, cp.right, refinement);
+      if (refinement.corner_model.enabled)
+        pairModelCorners(*gl, *gr, init, cp, o, refinement.corner_model, fl, fr, res.events);
       pl = cp.left;
       pr = cp.right;
       std::vector<bool> both(static_cast<size_t>(n), true);  // refined in both views
@@ -649,7 +701,7 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
   }
   if (!consensus_done) {
   res.events.insert(res.events.end(), reg_events.begin(), reg_events.end());
-  const RefinedMfs fl = refineMfs(*gl, rl->points, o.refinement);
+  const RefinedMfs fl = refineMfs(*gl, rl->points, refinement);
   // CamR: registered to its own init frame; the coarse alignment predicts CamR's topology. The
   // refined CamL result then guides every CamR MF the gate did not keep: stereo LK from the
   // current CamL MF (the set-up's 7-level, 7x7 matching), started at the gate's estimate.
@@ -684,7 +736,7 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
         }
     }
   }
-  const RefinedMfs fr = refineMfs(*gr, rr->points, o.refinement);
+  const RefinedMfs fr = refineMfs(*gr, rr->points, refinement);
   for (int i = 0; i < n; ++i) {
     if (!fl.refined[i]) res.events.push_back({"not_refined", View::Left, i, "no Shi-Tomasi corner in the 9x9 window"});
     if (!fr.refined[i]) res.events.push_back({"not_refined", View::Right, i, "no Shi-Tomasi corner in the 9x9 window"});

@@ -13,6 +13,7 @@
 #include "engine/tracking/silhouette_rematch.h"
 #include "engine/tracking/stereo_corner_refinement.h"
 #include "engine/tracking/stereo_initialization.h"
+#include "engine/tracking/optics_blur.h"
 #include "engine/tracking/stereo_corner_model_pairing.h"
 #include "engine/tracking/topology_buffers.h"
 
@@ -167,6 +168,8 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
                                &rig, o.stereo_restore_epipolar_px);
   if (!stereo) return makeError("set-up: " + stereo.message());
   rep.refined_right = stereo->refined;
+  // The optics' blur, from the corner model's fits before any pairing moved a point (optics_blur.h).
+  rep.data.setup_blur_sigma_px = medianFittedBlur(left.model_sigma_px, stereo->model_sigma_px);
   // The model's corners paired like with like (stereo_corner_model_pairing.h): a registered
   // disparity where both views accepted the model, the accepted view's corner registered into the
   // other where only one did. A hole centre is its disk fit's point, whatever the corner model said.

@@ -94,7 +94,8 @@ struct CornerEdgeOptions {
 // image noise and stays in the MF's window (corner_model_fit.h).
 struct CornerModelOptions {
   // On by default at set-up (blurred optics: see min_sigma_px, which keeps sharp corners on
-  // cornerSubPix); off at re-initialization for its cost (ReinitializationOptions::refinement).
+  // cornerSubPix); off at re-initialization for its cost (ReinitializationOptions::refinement)
+  // unless the set-up measured blurred optics (ReinitializationOptions::corner_model_when_blurred).
   bool enabled = true;
   // Fit only where the blur makes cornerSubPix's bias large: the fit measures the blur, and the
   // model's corner replaces cornerSubPix only when the fitted sigma is at least this. Below it
@@ -171,8 +172,8 @@ struct CornerModelOptions {
   bool bevel = true;
   // The inner corner is at least this far along the mitre: a narrower band is a line.
   double bevel_min_inner_px = 1.5;
-  // Stereo pairing of the model's corners at set-up (pairCornerModels, stereo_corner_model_pairing.h;
-  // re-initialization does not pair): the disparity of an MF accepted in both views comes from registering its neighbourhood between the
+  // Stereo pairing of the model's corners (pairCornerModels, stereo_corner_model_pairing.h; at
+  // set-up, and at re-initialization where the model is on there): the disparity of an MF accepted in both views comes from registering its neighbourhood between the
   // views, and an MF accepted in one view only takes that view's corner registered into the other.
   // A registration counts only when it ends within this distance of its start (0: no pairing).
   // The two views' model corners (the start of the first) disagree by up to ~2 x the fits' error
@@ -580,8 +581,8 @@ struct ReinitializationOptions {
   LkOptions stereo_lk;
   // Shi-Tomasi in the MFs' patches (4.2.2). Two set-up refinements are off here by default, for
   // the re-initialization budget of 30 ms (issue 5), and the set-up's MFs carry their correction
-  // into tracking: the blur corner model costs ~1 ms per MF view and its stereo pairing rule is
-  // only applied at set-up; the round-hole centre fit (hole_centre_refinement.h) cost ~20 ms CPU
+  // into tracking: the blur corner model costs ~1 ms per MF view (on only under blurred optics,
+  // corner_model_when_blurred below); the round-hole centre fit (hole_centre_refinement.h) cost ~20 ms CPU
   // per re-initialization (bench_setup BM_Reinitialization variant 6 vs 2: 39.6 vs 19.0 ms median),
   // while the registration from the set-up's hole-centred patches already lands on the centres
   // (fender-people seeds 1/2 tracked: 2D max 2.98/4.68 px off, 3.15/4.82 on).
@@ -591,6 +592,23 @@ struct ReinitializationOptions {
     r.hole_centre.enabled = false;
     return r;
   }();
+  // The blur corner model at re-initialization under blurred optics (our addition): it is
+  // switched on for a re-initialization when the set-up's measured blur (InitializationData::setup_blur_sigma_px,
+  // optics_blur.h: the median fitted sigma of its corner-model fits) is at least
+  // corner_model_min_setup_blur_px, and its corners are then paired across the views as at
+  // set-up (refinement.corner_model.pair_max_move_px, stereo_corner_model_pairing.h;
+  // keepCornerModelInBothViews). Why: thesis 4.2.2 re-refines "within the same refinement
+  // technique presented in Section 4.2.1", and under blur the set-up's MFs are the model's corners
+  // while cornerSubPix slides 2-6 px into a blurred wedge (door blur 2: tracked Z 21 mm against
+  // the 10 mm bar; blur 3: 2D max 5.3 px).
+  bool corner_model_when_blurred = true;
+  // The set-up blur from which it is on: the model's own min_sigma_px (1.5 px), the fitted blur
+  // from which the set-up puts the model's corner in place of cornerSubPix. A median at or above
+  // it means at least half of the set-up's fitted corners are model corners; below it (the
+  // default sharp optics fit 0.6-1.0 px, blur 1 0.95-1.4 px) the set-up's MFs are cornerSubPix
+  // corners like re-initialization's, and re-initialization keeps its cost (~1 ms per MF view
+  // for the model).
+  double corner_model_min_setup_blur_px = 1.5;
   int sampson_iterations = 2;        // 5.4.3.2
   // Each MF refined as the set-up refined it (thesis 4.2.2: "within the same refinement technique
   // presented in Section 4.2.1"; InitializationData::mf_kind, mf_kind_refinement.h): the set-up's

@@ -47,6 +47,7 @@ int SetupQuality::weakCount() const {
 SetupQuality assessSetupQuality(const InitializationData& d, const StereoRig& rig, const SetupQualityOptions& o,
                                 std::vector<SupervisionEvent>& events) {
   SetupQuality q;
+  q.blur_sigma_px = d.setup_blur_sigma_px;
   const int margin = 24;  // ImageNoiseOptions::roi_margin_px: the panel around the MFs
   q.noise_left_grey = mfRegionNoiseSigma(d.init_left, d.mf_left, margin);
   q.noise_right_grey = mfRegionNoiseSigma(d.init_right, d.mf_right, margin);

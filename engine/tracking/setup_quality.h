@@ -6,6 +6,7 @@
 // A warning, not a failure: the installation engineer can still verify the MFs, and a model
 // with weak MFs still tracks (the fine fit weights them by the image residuals).
 
+#include <optional>
 #include <vector>
 
 #include "engine/geometry/stereo_rig.h"
@@ -35,6 +36,8 @@ struct SetupQuality {
   // deviation the two give through the triangulation (mm along CamR's optical axis).
   std::vector<double> view_sigma_left_px, view_sigma_right_px, depth_sigma_mm;
   std::vector<bool> weak;  // depth_sigma_mm > weak_depth_sigma_mm (or not computable)
+  // The optics' blur the corner-model fits measured (InitializationData::setup_blur_sigma_px, px).
+  std::optional<double> blur_sigma_px;
   int weakCount() const;
 };
 

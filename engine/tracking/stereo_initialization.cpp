@@ -57,6 +57,7 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
       r.refined[i] = true;
       r.model_status[i] = lk.model_status[0];
       r.corner_points[i] = lk.corner_points[0];
+      r.model_sigma_px[i] = lk.model_sigma_px[0];
       out.predicted[i] = false;
       out.matched[i] = m.points[i];
       if (events) {
@@ -70,6 +71,7 @@ Expected<StereoCorrespondence> matchStereoMfs(const cv::Mat& left, const cv::Mat
   out.refined = r.refined;
   out.model_status = r.model_status;
   out.corner_points = r.corner_points;
+  out.model_sigma_px = r.model_sigma_px;
   if (events)
     for (size_t i = 0; i < r.refined.size(); ++i)
       if (!r.refined[i]) events->push_back({"not_refined", View::Right, static_cast<int>(i),

@@ -27,6 +27,7 @@ struct StereoCorrespondence {
   // The corner model's outcome per MF and the cornerSubPix point before it (RefinedMfs).
   std::vector<CornerModelStatus> model_status;
   std::vector<Vec2> corner_points;
+  std::vector<double> model_sigma_px;
   // The CamR point each MF's refinement started from: the gated LK match of the CamL MF, or that
   // MF's own LK match where it was restored (lk_restored).
   std::vector<Vec2> matched;

@@ -110,7 +110,8 @@ int runSetupCommand(const Args& a) {
                     {"view_sigma_left_px", finite(q.view_sigma_left_px)},
                     {"view_sigma_right_px", finite(q.view_sigma_right_px)},
                     {"depth_sigma_mm", finite(q.depth_sigma_mm)},
-                    {"weak", q.weak}};
+                    {"weak", q.weak},
+                    {"blur_sigma_px", q.blur_sigma_px ? nlohmann::json(*q.blur_sigma_px) : nlohmann::json(nullptr)}};
     auto ev = nlohmann::json::array();
     for (const auto& e : rep.events) ev.push_back({{"kind", e.kind}, {"view", viewName(e.view)}, {"mf", e.mf}, {"detail", e.detail}});
     j["events"] = ev;

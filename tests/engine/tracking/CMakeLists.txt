@@ -135,3 +135,8 @@ panelmark_test(test_normal_table
   SOURCES test_normal_table.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Re-initialization under blur: the corner model from the set-up's measured blur (3 one-frame renders).
+panelmark_test(test_reinit_blur_sim
+  SOURCES test_reinit_blur_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)

@@ -361,6 +361,36 @@ void editInitializationJson(const fs::path& folder, const std::function<void(nlo
   std::ofstream(p) << j.dump(2);
 }
 
+// The optics' blur the set-up measured (optics_blur.h) gates re-initialization's corner model:
+// it reads back bit for bit, a folder without it (older, or no fit passed) reads with none, and
+// a damaged value is an error naming the file and the key.
+TEST(InitializationFolder, StoresTheSetUpsMeasuredBlur) {
+  const fs::path dir = fs::temp_directory_path() / ("pm_init_blur_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const fs::path target = dir / "door";
+  InitializationData d = setupData();
+  // The synthetic scene's set-up ran the corner model (on by default at set-up) and measured it.
+  ASSERT_TRUE(d.setup_blur_sigma_px.has_value());
+  d.setup_blur_sigma_px = 1.8900032785823715;
+  ASSERT_TRUE(writeInitializationFolder(target.string(), d, PanelTypeConfig{}).ok());
+  auto back = readInitializationFolder(target.string());
+  ASSERT_TRUE(back.ok()) << back.message();
+  ASSERT_TRUE(back->data.setup_blur_sigma_px.has_value());
+  EXPECT_EQ(*back->data.setup_blur_sigma_px, *d.setup_blur_sigma_px);
+  editInitializationJson(target, [](nlohmann::json& j) { j.erase("setup_blur_sigma_px"); });
+  auto without = readInitializationFolder(target.string());
+  ASSERT_TRUE(without.ok()) << without.message();
+  EXPECT_FALSE(without->data.setup_blur_sigma_px.has_value());
+  for (const nlohmann::json& v : {nlohmann::json("1.8"), nlohmann::json(-0.5)}) {
+    editInitializationJson(target, [&](nlohmann::json& j) { j["setup_blur_sigma_px"] = v; });
+    auto bad = readInitializationFolder(target.string());
+    ASSERT_FALSE(bad.ok()) << v.dump();
+    EXPECT_NE(bad.message().find((target / kInitializationFile).string() + ": setup_blur_sigma_px"), std::string::npos)
+        << bad.message();
+  }
+  fs::remove_all(dir);
+}
+
 // The re-initialization offset at the set-up pose (start_noise_estimate.h) is measured once by
 // the set-up and stored with the folder: it must read back bit for bit (a track run adds exactly
 // what the set-up measured), a folder written before it was stored must still give the same
