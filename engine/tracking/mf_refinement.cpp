@@ -29,7 +29,7 @@ namespace {
 
 // `noise`: the ROI's noise sigma (estimateNoiseSigma), used by the corner model's acceptance.
 RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
-                           const MfRefinementOptions& o, double noise) {
+                           const MfRefinementOptions& o, double noise, const std::vector<bool>* model_mfs) {
   RefinedMfs out{approx, std::vector<bool>(approx.size(), false),
                  std::vector<CornerEdgeStatus>(approx.size(), CornerEdgeStatus::Disabled), approx,
                  std::vector<CornerModelStatus>(approx.size(), CornerModelStatus::Disabled), approx,
@@ -76,7 +76,8 @@ RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
     // The model starts from the cornerSubPix point, or from the approximate position when blur
     // moved every Shi-Tomasi corner out of the window (then an accepted fit refines the MF).
     out.corner_points[i] = out.points[i];
-    if (o.corner_model.enabled && std::isfinite(approx[i].x()) && std::isfinite(approx[i].y())) {
+    const bool model = o.corner_model.enabled && (!model_mfs || (i < model_mfs->size() && (*model_mfs)[i]));
+    if (model && std::isfinite(approx[i].x()) && std::isfinite(approx[i].y())) {
       CornerModelFit m = fitCornerModel(grey, out.points[i], approx[i], half, noise, o.corner_model);
       // Under strong blur cornerSubPix can slide along an acute wedge's bisector farther than the
       // model may move from its start (max_shift_px) or onto a point whose ring is no wedge (door,
@@ -109,13 +110,14 @@ RefinedMfs refineCornerMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
 
 }  // namespace
 
-RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx, const MfRefinementOptions& o) {
+RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx, const MfRefinementOptions& o,
+                     const std::vector<bool>* model_mfs) {
   // The image noise for the corner model's and the hole fit's acceptance tests, once per ROI
   // (mostly smooth panel).
   const bool fits = o.corner_model.enabled || o.hole_centre.enabled;
   const double noise =
       fits && !approx.empty() ? estimateNoiseSigma(grey(mfRoi(approx, o.roi_reserve_px, grey.size()))) : 0.0;
-  RefinedMfs out = refineCornerMfs(grey, approx, o, noise);
+  RefinedMfs out = refineCornerMfs(grey, approx, o, noise, model_mfs);
   out.hole.assign(approx.size(), HoleCentreResult{});
   if (!o.hole_centre.enabled || approx.empty() || grey.type() != CV_8UC1) return out;
   for (size_t i = 0; i < approx.size(); ++i) {

@@ -46,9 +46,11 @@ struct RefinedMfs {
   std::vector<HoleCentreResult> hole;
 };
 
-// `grey` is CV_8UC1. Positions outside the image stay unrefined.
+// `grey` is CV_8UC1. Positions outside the image stay unrefined. `corner_model_mfs` (may be null:
+// every MF) restricts the corner model to the MFs it marks; the others are refined as with the
+// model off (re-initialization: the set-up's hole and silhouette MFs have their own models).
 RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
-                     const MfRefinementOptions& options);
+                     const MfRefinementOptions& options, const std::vector<bool>* corner_model_mfs = nullptr);
 
 // Stereo use of the edge refinement (our addition): cornerSubPix's bias at one MF is nearly the
 // same in both views (same corner, ~8 deg apart), so it cancels in the disparity, while the

@@ -490,6 +490,11 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
     res.events.push_back({"corner_model_on", View::Left, -1, s.str()});
   }
   const MfRefinementOptions& refinement = blurred ? *blurred : o.refinement;
+  // The corner model only on the MFs refined as corners (refine_by_setup_kind: a hole or
+  // silhouette MF has its own model, seeded by its Shi-Tomasi corner as without blur).
+  std::vector<bool> model_mfs(size_t(n), true);
+  if (o.refine_by_setup_kind)
+    for (int i = 0; i < n; ++i) model_mfs[size_t(i)] = init.kind(i) == MfKind::Corner;
   std::vector<Vec2> pl, pr;  // positions handed to Sampson and triangulation
   // CamL first (5.4.3.2).
   std::vector<SupervisionEvent> reg_events;
@@ -514,8 +519,8 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
       res.registered_right = cp.right;
       // Shi-Tomasi (4.2.2) on the matched MFs only, and only to a corner near the registered
       // position; an MF placed by the motion keeps its projection (nothing of it was seen).
-      RefinedMfs fl = refineMfs(*gl, cp.left, refinement);
-      RefinedMfs fr = refineMfs(*gr, cp.right, refinement);
+      RefinedMfs fl = refineMfs(*gl, cp.left, refinement, &model_mfs);
+      RefinedMfs fr = refineMfs(*gr, cp.right, refinement, &model_mfs);
       if (refinement.corner_model.enabled)
         pairModelCorners(*gl, *gr, init, cp, o, refinement.corner_model, fl, fr, res.events);
       pl = cp.left;
@@ -701,7 +706,7 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
   }
   if (!consensus_done) {
   res.events.insert(res.events.end(), reg_events.begin(), reg_events.end());
-  const RefinedMfs fl = refineMfs(*gl, rl->points, refinement);
+  const RefinedMfs fl = refineMfs(*gl, rl->points, refinement, &model_mfs);
   // CamR: registered to its own init frame; the coarse alignment predicts CamR's topology. The
   // refined CamL result then guides every CamR MF the gate did not keep: stereo LK from the
   // current CamL MF (the set-up's 7-level, 7x7 matching), started at the gate's estimate.
@@ -736,7 +741,7 @@ Expected<ReinitializationResult> reinitialize(const InitializationData& init, co
         }
     }
   }
-  const RefinedMfs fr = refineMfs(*gr, rr->points, refinement);
+  const RefinedMfs fr = refineMfs(*gr, rr->points, refinement, &model_mfs);
   for (int i = 0; i < n; ++i) {
     if (!fl.refined[i]) res.events.push_back({"not_refined", View::Left, i, "no Shi-Tomasi corner in the 9x9 window"});
     if (!fr.refined[i]) res.events.push_back({"not_refined", View::Right, i, "no Shi-Tomasi corner in the 9x9 window"});
