@@ -225,6 +225,30 @@ TEST(CornerModelFit, FindsTheVertexOfABlurredBevelCorner) {
 
 // Sharp optics (the simulator's 0.7 px): the fitted sigma is below min_sigma_px and refineMfs
 // returns cornerSubPix's point unchanged (its bias there is common to both views).
+// The model restricted to some MFs (refineMfs' corner_model_mfs; re-initialization under blur
+// fits it to the set-up's corner MFs only): an unmarked MF is refined exactly as with the model
+// off, a marked one by the model.
+TEST(CornerModelFit, RunsOnlyOnTheMarkedMfs) {
+  std::mt19937 rng(5);
+  const Vec2 v(32.25, 32.5);
+  const cv::Mat g = renderWedge(v, 45.0, 20.0, 120, 150, 2.0, 2.0, rng);
+  const Vec2 click(std::round(v.x()) + 1, std::round(v.y()));
+  MfRefinementOptions on, off;
+  off.corner_model.enabled = false;
+  const std::vector<bool> none{false}, all{true};
+  const RefinedMfs masked = refineMfs(g, {click}, on, &none), plain = refineMfs(g, {click}, off);
+  const RefinedMfs marked = refineMfs(g, {click}, on, &all), model = refineMfs(g, {click}, on);
+  EXPECT_EQ(masked.model_status[0], CornerModelStatus::Disabled);
+  EXPECT_EQ(masked.points[0], plain.points[0]);
+  EXPECT_EQ(masked.refined[0], plain.refined[0]);
+  ASSERT_EQ(marked.model_status[0], CornerModelStatus::Refined);
+  EXPECT_EQ(marked.points[0], model.points[0]);
+  // cornerSubPix slides into the blurred wedge; the model's corner is the vertex (see above).
+  EXPECT_LT((marked.points[0] - v).norm(), (plain.points[0] - v).norm());
+  EXPECT_TRUE(std::isfinite(marked.model_sigma_px[0]));
+  EXPECT_TRUE(std::isnan(masked.model_sigma_px[0]));
+}
+
 TEST(CornerModelFit, KeepsCornerSubPixOnSharpImages) {
   std::mt19937 rng(5);
   MfRefinementOptions on, off;
