@@ -38,14 +38,20 @@ struct RefinedMfs {
   // cornerSubPix (or unchanged) position before it.
   std::vector<CornerModelStatus> model_status;
   std::vector<Vec2> corner_points;
+  // Per MF: the blur the model fitted (px) where the fit passed the wedge tests (Refined, Sharp,
+  // TooFar: converged, a wedge, contrast and residual consistent with the noise), else NaN. The
+  // set-up's measure of the optics' blur (optics_blur.h).
+  std::vector<double> model_sigma_px;
   // Per MF: the round-hole test (hole_centre_refinement.h). When Refined, the disk centre is the
   // MF's point (and its subpix point), whatever the corner detector found.
   std::vector<HoleCentreResult> hole;
 };
 
-// `grey` is CV_8UC1. Positions outside the image stay unrefined.
+// `grey` is CV_8UC1. Positions outside the image stay unrefined. `corner_model_mfs` (may be null:
+// every MF) restricts the corner model to the MFs it marks; the others are refined as with the
+// model off (re-initialization: the set-up's hole and silhouette MFs have their own models).
 RefinedMfs refineMfs(const cv::Mat& grey, const std::vector<Vec2>& approx,
-                     const MfRefinementOptions& options);
+                     const MfRefinementOptions& options, const std::vector<bool>* corner_model_mfs = nullptr);
 
 // Stereo use of the edge refinement (our addition): cornerSubPix's bias at one MF is nearly the
 // same in both views (same corner, ~8 deg apart), so it cancels in the disparity, while the

@@ -145,3 +145,8 @@ panelmark_test(test_stereo_gate_prediction
   SOURCES test_stereo_gate_prediction.cpp
   LIBS pm_engine
   LABELS engine tracking)
+# Re-initialization under blur: the corner model from the set-up's measured blur (3 one-frame renders).
+panelmark_test(test_reinit_blur_sim
+  SOURCES test_reinit_blur_sim.cpp
+  LIBS pm_engine
+  LABELS engine tracking)
