@@ -238,14 +238,11 @@ Expected<SetupReport> runSetup(const SetupInput& in, const StereoRig& rig, const
   }
   // StereoCornerOptions::noise_reference_sigma_grey: the disparity estimates weighted for the
   // init frames' noise (the same options for the gate predictions' re-measurement).
+  // (The options come back unchanged, bit for bit, below the reference noise.)
   const StereoCornerNoise corner_noise = stereoCornerOptionsAtNoise(o.stereo_corner, *il, *ir, mfl, mfr);
-  SetupOptions at_noise;
-  if (corner_noise.ratio > 1.0) {
-    at_noise = o;
-    at_noise.stereo_corner = corner_noise.options;
-    rep.events.push_back({"stereo_corner_noise", View::Right, -1, corner_noise.describe()});
-  }
-  const SetupOptions& so = corner_noise.ratio > 1.0 ? at_noise : o;
+  if (corner_noise.ratio > 1.0) rep.events.push_back({"stereo_corner_noise", View::Right, -1, corner_noise.describe()});
+  SetupOptions so = o;
+  so.stereo_corner = corner_noise.options;
   const StereoCornerResult stereo_corners = refineStereoCorners(*il, *ir, mfl, mfr, both, so.stereo_corner, &rep.events);
   remeasureGatePredictions(*il, *ir, rig, mfl, mfr, stereo->predicted, stereo_corners,
                            {left.model_status, left.corner_points}, so, &rep.events);
